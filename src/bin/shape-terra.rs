@@ -1,0 +1,2 @@
+//! The `shape-terra` command-line tool.
+fn main() {}

@@ -1,0 +1,17 @@
+//! # shape-terra
+//!
+//! Mechanical feature recognition on triangle meshes from a persistent heat signature, after
+//! Harik, Shi and Baek, *Shape Terra*. Given a mesh of a machined part it finds protrusions
+//! (bosses, pads) and pockets (holes, pockets, slots) with their direction, height or depth and
+//! cross-section.
+//!
+//! Data flows one way, one module a stage:
+//! mesh ([`io`], [`mesh`]) -> operator ([`laplacian`]) -> spectrum ([`spectrum`]) -> heat
+//! retention ([`heat`]) -> clusters -> features -> report.
+#![warn(missing_docs)]
+
+pub mod io;
+pub mod mesh;
+
+pub use io::{ReadError, read_mesh};
+pub use mesh::Mesh;

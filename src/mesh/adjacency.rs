@@ -1,0 +1,173 @@
+//! Vertex and edge adjacency of a triangle mesh, and its connected components.
+
+use super::Mesh;
+use std::collections::HashMap;
+
+/// Undirected edges with the triangles on each, and each vertex's neighbours (compressed rows).
+#[derive(Debug, Clone)]
+pub struct Adjacency {
+    /// Unique undirected edges `(a, b)` with `a < b`, sorted.
+    pub edges: Vec<[u32; 2]>,
+    /// For each edge, the number of triangles that use it (1: boundary, 2: manifold interior,
+    /// more: non-manifold).
+    pub edge_faces: Vec<u32>,
+    /// `neighbours[offsets[v]..offsets[v + 1]]` are the vertices adjacent to `v`, sorted.
+    pub offsets: Vec<usize>,
+    /// Concatenated neighbour lists.
+    pub neighbours: Vec<u32>,
+}
+
+impl Adjacency {
+    /// Builds the adjacency of `mesh`. Triangles with a repeated corner contribute only their
+    /// distinct edges. Indices must be in range (see [`super::validate`]).
+    pub fn new(mesh: &Mesh) -> Self {
+        let n = mesh.n_vertices();
+        let mut directed: Vec<[u32; 2]> = Vec::with_capacity(3 * mesh.n_faces());
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if a != b {
+                    directed.push([a.min(b), a.max(b)]);
+                }
+            }
+        }
+        directed.sort_unstable();
+        let mut edges = Vec::new();
+        let mut edge_faces = Vec::new();
+        for e in directed {
+            if edges.last() == Some(&e) {
+                *edge_faces.last_mut().unwrap() += 1;
+            } else {
+                edges.push(e);
+                edge_faces.push(1);
+            }
+        }
+        let mut degree = vec![0usize; n + 1];
+        for e in &edges {
+            degree[e[0] as usize] += 1;
+            degree[e[1] as usize] += 1;
+        }
+        let mut offsets = vec![0usize; n + 1];
+        for v in 0..n {
+            offsets[v + 1] = offsets[v] + degree[v];
+        }
+        let mut fill = offsets.clone();
+        let mut neighbours = vec![0u32; offsets[n]];
+        for e in &edges {
+            let (a, b) = (e[0] as usize, e[1] as usize);
+            neighbours[fill[a]] = e[1];
+            fill[a] += 1;
+            neighbours[fill[b]] = e[0];
+            fill[b] += 1;
+        }
+        for v in 0..n {
+            neighbours[offsets[v]..offsets[v + 1]].sort_unstable();
+        }
+        Self {
+            edges,
+            edge_faces,
+            offsets,
+            neighbours,
+        }
+    }
+
+    /// The neighbours of vertex `v`.
+    #[inline]
+    pub fn of(&self, v: usize) -> &[u32] {
+        &self.neighbours[self.offsets[v]..self.offsets[v + 1]]
+    }
+
+    /// Index of edge `(a, b)` in [`Self::edges`], if it exists.
+    pub fn edge_index(&self, a: u32, b: u32) -> Option<usize> {
+        let key = [a.min(b), a.max(b)];
+        self.edges.binary_search(&key).ok()
+    }
+
+    /// Number of edges used by exactly one triangle.
+    pub fn boundary_edges(&self) -> usize {
+        self.edge_faces.iter().filter(|&&c| c == 1).count()
+    }
+
+    /// Number of edges used by more than two triangles.
+    pub fn non_manifold_edges(&self) -> usize {
+        self.edge_faces.iter().filter(|&&c| c > 2).count()
+    }
+}
+
+/// Connected components over the triangles' edges: for each vertex its component id
+/// (`u32::MAX` for a vertex no triangle uses), and the number of components. Components are
+/// numbered by their smallest vertex, so the numbering is deterministic.
+pub fn components(mesh: &Mesh) -> (Vec<u32>, usize) {
+    let n = mesh.n_vertices();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let p = parent[x as usize];
+            parent[x as usize] = parent[p as usize];
+            x = p;
+        }
+        x
+    }
+    let mut used = vec![false; n];
+    for t in &mesh.triangles {
+        for &v in t {
+            used[v as usize] = true;
+        }
+        for k in 1..3 {
+            let a = find(&mut parent, t[0]);
+            let b = find(&mut parent, t[k]);
+            if a != b {
+                let (lo, hi) = (a.min(b), a.max(b));
+                parent[hi as usize] = lo;
+            }
+        }
+    }
+    let mut id = vec![u32::MAX; n];
+    let mut root_id: HashMap<u32, u32> = HashMap::new();
+    for v in 0..n {
+        if used[v] {
+            let r = find(&mut parent, v as u32);
+            let next = root_id.len() as u32;
+            id[v] = *root_id.entry(r).or_insert(next);
+        }
+    }
+    let count = root_id.len();
+    (id, count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives;
+
+    #[test]
+    fn closed_sphere_has_no_boundary_and_euler_two() {
+        let m = primitives::icosphere(1.0, 2);
+        let adj = Adjacency::new(&m);
+        assert_eq!(adj.boundary_edges(), 0);
+        assert_eq!(adj.non_manifold_edges(), 0);
+        let chi = m.n_vertices() as i64 - adj.edges.len() as i64 + m.n_faces() as i64;
+        assert_eq!(chi, 2);
+    }
+
+    #[test]
+    fn two_disjoint_grids_are_two_components() {
+        let a = primitives::grid(1.0, 1.0, 3, 3);
+        let mut b = a.clone();
+        let off = a.n_vertices() as u32;
+        for p in &mut b.positions {
+            p[2] += 5.0;
+        }
+        let mut m = a.clone();
+        m.positions.extend(b.positions);
+        m.triangles
+            .extend(b.triangles.iter().map(|t| [t[0] + off, t[1] + off, t[2] + off]));
+        let (id, count) = components(&m);
+        assert_eq!(count, 2);
+        assert_eq!(id[0], 0);
+        assert_eq!(id[off as usize], 1);
+        let adj = Adjacency::new(&a);
+        // A 3x3-cell grid has 12 boundary edges.
+        assert_eq!(adj.boundary_edges(), 12);
+    }
+}

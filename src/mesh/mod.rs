@@ -1,0 +1,197 @@
+//! The indexed triangle mesh every stage works on, and what is needed around it: validation,
+//! welding, adjacency, generated primitives with known spectra, and refinement.
+//!
+//! Vertex indices are `u32` (a mesh of more than four billion vertices is far beyond what the
+//! spectrum stage can handle) and positions are `f64` in the input's own units.
+
+pub mod adjacency;
+pub mod primitives;
+pub mod validate;
+pub mod weld;
+
+pub use adjacency::{Adjacency, components};
+pub use validate::{MeshError, Validation, validate};
+
+/// An indexed triangle mesh: positions in the input's own units and counter-clockwise triangles
+/// (seen from outside) indexing into them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions, in mesh units (usually millimetres for CAD parts).
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles as three vertex indices each.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Axis-aligned bounding box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    /// Smallest corner.
+    pub min: [f64; 3],
+    /// Largest corner.
+    pub max: [f64; 3],
+}
+
+impl Aabb {
+    /// Length of the diagonal, in mesh units.
+    pub fn diagonal(&self) -> f64 {
+        norm(sub(self.max, self.min))
+    }
+}
+
+impl Mesh {
+    /// A mesh from positions and triangles, unchecked (see [`validate`]).
+    pub fn new(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Self {
+        Self {
+            positions,
+            triangles,
+        }
+    }
+
+    /// Number of vertices.
+    pub fn n_vertices(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn n_faces(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Bounding box, or `None` for a mesh without vertices.
+    pub fn bbox(&self) -> Option<Aabb> {
+        let first = *self.positions.first()?;
+        let mut b = Aabb {
+            min: first,
+            max: first,
+        };
+        for p in &self.positions {
+            for k in 0..3 {
+                b.min[k] = b.min[k].min(p[k]);
+                b.max[k] = b.max[k].max(p[k]);
+            }
+        }
+        Some(b)
+    }
+
+    /// The three corner positions of triangle `f`.
+    #[inline]
+    pub fn corners(&self, f: usize) -> [[f64; 3]; 3] {
+        let t = self.triangles[f];
+        [
+            self.positions[t[0] as usize],
+            self.positions[t[1] as usize],
+            self.positions[t[2] as usize],
+        ]
+    }
+
+    /// Area of triangle `f`, in squared mesh units.
+    pub fn face_area(&self, f: usize) -> f64 {
+        let [a, b, c] = self.corners(f);
+        0.5 * norm(cross(sub(b, a), sub(c, a)))
+    }
+
+    /// Total surface area, in squared mesh units.
+    pub fn area(&self) -> f64 {
+        (0..self.n_faces()).map(|f| self.face_area(f)).sum()
+    }
+
+    /// Unit normal of triangle `f` (zero for a degenerate triangle).
+    pub fn face_normal(&self, f: usize) -> [f64; 3] {
+        let [a, b, c] = self.corners(f);
+        normalize(cross(sub(b, a), sub(c, a)))
+    }
+
+    /// Area-weighted vertex normals (unit length; zero where undefined).
+    pub fn vertex_normals(&self) -> Vec<[f64; 3]> {
+        let mut n = vec![[0.0; 3]; self.n_vertices()];
+        for (f, t) in self.triangles.iter().enumerate() {
+            let [a, b, c] = self.corners(f);
+            let w = cross(sub(b, a), sub(c, a));
+            for &v in t {
+                n[v as usize] = add(n[v as usize], w);
+            }
+        }
+        n.into_iter().map(normalize).collect()
+    }
+
+    /// Signed volume enclosed by a closed, consistently oriented mesh (positive when the
+    /// triangles face outward), in cubed mesh units.
+    pub fn signed_volume(&self) -> f64 {
+        (0..self.n_faces())
+            .map(|f| {
+                let [a, b, c] = self.corners(f);
+                dot(a, cross(b, c)) / 6.0
+            })
+            .sum()
+    }
+
+    /// The sub-mesh made of the triangles whose three corners are all in `keep`, with vertices
+    /// renumbered; returns it with, for each new vertex, its index in `self`.
+    pub fn submesh(&self, keep: &[bool]) -> (Mesh, Vec<u32>) {
+        let mut new_index = vec![u32::MAX; self.n_vertices()];
+        let mut old_index = Vec::new();
+        let mut triangles = Vec::new();
+        for t in &self.triangles {
+            if t.iter().all(|&v| keep[v as usize]) {
+                let mut nt = [0u32; 3];
+                for k in 0..3 {
+                    let v = t[k] as usize;
+                    if new_index[v] == u32::MAX {
+                        new_index[v] = old_index.len() as u32;
+                        old_index.push(v as u32);
+                    }
+                    nt[k] = new_index[v];
+                }
+                triangles.push(nt);
+            }
+        }
+        let positions = old_index
+            .iter()
+            .map(|&v| self.positions[v as usize])
+            .collect();
+        (Mesh::new(positions, triangles), old_index)
+    }
+}
+
+// Small vector helpers on `[f64; 3]`, shared by every geometric stage.
+
+/// `a - b`.
+#[inline]
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+/// `a + b`.
+#[inline]
+pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+/// `s * a`.
+#[inline]
+pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+/// Dot product.
+#[inline]
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+/// Cross product.
+#[inline]
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+/// Euclidean length.
+#[inline]
+pub fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+/// `a / |a|`, or zero when `|a|` is zero.
+#[inline]
+pub fn normalize(a: [f64; 3]) -> [f64; 3] {
+    let n = norm(a);
+    if n > 0.0 { scale(a, 1.0 / n) } else { [0.0; 3] }
+}

@@ -1,0 +1,245 @@
+//! Checks a mesh before any numerics. Each finding is either handled downstream (open
+//! boundaries get the natural Neumann condition of the cotangent operator; several components
+//! are analysed separately; degenerate and duplicate triangles are dropped) or refused with a
+//! [`MeshError`] that names the first offending vertex or triangle.
+
+use super::{Adjacency, Mesh, components};
+use serde::Serialize;
+
+/// Why a mesh cannot be analysed at all.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// The mesh has no triangle.
+    #[error("the mesh has no triangles")]
+    Empty,
+    /// A coordinate is NaN or infinite.
+    #[error("vertex {vertex} has a non-finite coordinate {value}")]
+    NonFinite {
+        /// Index of the vertex.
+        vertex: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A triangle refers to a vertex that does not exist.
+    #[error("triangle {triangle} refers to vertex {index}, but there are only {n_vertices} vertices")]
+    IndexOutOfRange {
+        /// Index of the triangle.
+        triangle: usize,
+        /// The offending vertex index.
+        index: u64,
+        /// Number of vertices.
+        n_vertices: usize,
+    },
+    /// Every triangle has zero area.
+    #[error("all {0} triangles are degenerate (zero area)")]
+    AllDegenerate(usize),
+    /// More vertices than the `u32` indices can address.
+    #[error("{0} vertices is more than this tool addresses (2^32 - 1)")]
+    TooLarge(usize),
+}
+
+/// What [`validate`] found. Every count is reported by `shape-terra info`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Validation {
+    /// Number of vertices.
+    pub vertices: usize,
+    /// Number of triangles.
+    pub faces: usize,
+    /// Connected components (over triangle edges).
+    pub components: usize,
+    /// Edges used by exactly one triangle (an open surface).
+    pub boundary_edges: usize,
+    /// Edges used by three or more triangles.
+    pub non_manifold_edges: usize,
+    /// Triangles with a repeated corner or zero area (relative to the squared bounding-box
+    /// diagonal, below 1e-14).
+    pub degenerate_faces: usize,
+    /// Triangles with the same three corners as an earlier one (in any order).
+    pub duplicate_faces: usize,
+    /// Vertices used by no triangle.
+    pub unused_vertices: usize,
+}
+
+impl Validation {
+    /// One line per finding worth a user's attention, for `shape-terra info`.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let mut say = |n: usize, what: &str, then: &str| {
+            if n > 0 {
+                w.push(format!("{n} {what}: {then}"));
+            }
+        };
+        say(
+            self.degenerate_faces,
+            "degenerate (zero-area) triangles",
+            "dropped before analysis",
+        );
+        say(
+            self.duplicate_faces,
+            "duplicate triangles",
+            "dropped before analysis",
+        );
+        say(
+            self.non_manifold_edges,
+            "non-manifold edges",
+            "analysed as is; results near them are unreliable",
+        );
+        say(
+            self.boundary_edges,
+            "boundary edges",
+            "open surface, free (Neumann) boundary condition",
+        );
+        say(self.unused_vertices, "unused vertices", "ignored");
+        if self.components > 1 {
+            w.push(format!(
+                "{} connected components: each is analysed separately",
+                self.components
+            ));
+        }
+        w
+    }
+}
+
+/// Validates `mesh`: refuses what cannot be analysed, counts the rest.
+pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
+    let n = mesh.n_vertices();
+    if n > u32::MAX as usize {
+        return Err(MeshError::TooLarge(n));
+    }
+    for (v, p) in mesh.positions.iter().enumerate() {
+        if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
+            return Err(MeshError::NonFinite { vertex: v, value });
+        }
+    }
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if let Some(&i) = t.iter().find(|&&i| i as usize >= n) {
+            return Err(MeshError::IndexOutOfRange {
+                triangle: f,
+                index: i as u64,
+                n_vertices: n,
+            });
+        }
+    }
+    if mesh.triangles.is_empty() {
+        return Err(MeshError::Empty);
+    }
+    let degenerate = degenerate_faces(mesh);
+    let n_degenerate = degenerate.iter().filter(|&&d| d).count();
+    if n_degenerate == mesh.n_faces() {
+        return Err(MeshError::AllDegenerate(n_degenerate));
+    }
+    let duplicate_faces = duplicate_faces(mesh).iter().filter(|&&d| d).count();
+    let adj = Adjacency::new(mesh);
+    let (_, n_components) = components(mesh);
+    let mut used = vec![false; n];
+    for t in &mesh.triangles {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    Ok(Validation {
+        vertices: n,
+        faces: mesh.n_faces(),
+        components: n_components,
+        boundary_edges: adj.boundary_edges(),
+        non_manifold_edges: adj.non_manifold_edges(),
+        degenerate_faces: n_degenerate,
+        duplicate_faces,
+        unused_vertices: used.iter().filter(|&&u| !u).count(),
+    })
+}
+
+/// For each triangle, whether it is degenerate: a repeated corner, or an area below
+/// `1e-14 * diag^2` where `diag` is the bounding-box diagonal (scale-free).
+pub fn degenerate_faces(mesh: &Mesh) -> Vec<bool> {
+    let diag = mesh.bbox().map_or(0.0, |b| b.diagonal());
+    let eps = 1e-14 * diag * diag;
+    mesh.triangles
+        .iter()
+        .enumerate()
+        .map(|(f, t)| t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || mesh.face_area(f) <= eps)
+        .collect()
+}
+
+/// For each triangle, whether an earlier triangle has the same corners (in any order).
+pub fn duplicate_faces(mesh: &Mesh) -> Vec<bool> {
+    let mut keyed: Vec<([u32; 3], usize)> = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .map(|(f, t)| {
+            let mut k = *t;
+            k.sort_unstable();
+            (k, f)
+        })
+        .collect();
+    keyed.sort_unstable();
+    let mut dup = vec![false; mesh.n_faces()];
+    for w in keyed.windows(2) {
+        if w[0].0 == w[1].0 {
+            dup[w[1].1] = true;
+        }
+    }
+    dup
+}
+
+/// A copy of `mesh` without its degenerate and duplicate triangles (vertices kept, so indices
+/// still refer to the input's own vertices).
+pub fn cleaned(mesh: &Mesh) -> Mesh {
+    let degenerate = degenerate_faces(mesh);
+    let duplicate = duplicate_faces(mesh);
+    let triangles = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .filter(|(f, _)| !degenerate[*f] && !duplicate[*f])
+        .map(|(_, t)| *t)
+        .collect();
+    Mesh::new(mesh.positions.clone(), triangles)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives;
+
+    #[test]
+    fn refuses_nan_and_out_of_range() {
+        let mut m = primitives::grid(1.0, 1.0, 2, 2);
+        m.positions[3][1] = f64::NAN;
+        assert!(matches!(
+            validate(&m),
+            Err(MeshError::NonFinite { vertex: 3, .. })
+        ));
+        let mut m = primitives::grid(1.0, 1.0, 2, 2);
+        m.triangles[5][2] = 99;
+        assert!(matches!(
+            validate(&m),
+            Err(MeshError::IndexOutOfRange {
+                triangle: 5,
+                index: 99,
+                ..
+            })
+        ));
+        assert_eq!(validate(&Mesh::default()), Err(MeshError::Empty));
+    }
+
+    #[test]
+    fn counts_degenerate_duplicate_and_non_manifold() {
+        let mut m = primitives::grid(1.0, 1.0, 2, 2);
+        let t = m.triangles[0];
+        m.triangles.push([t[2], t[0], t[1]]); // duplicate, rotated
+        m.triangles.push([0, 0, 1]); // repeated corner
+        let v = validate(&m).unwrap();
+        assert_eq!(v.duplicate_faces, 1);
+        assert_eq!(v.degenerate_faces, 1);
+        // The duplicate makes its three edges shared by 3 or 2+1 triangles.
+        assert!(v.non_manifold_edges >= 1);
+        let c = cleaned(&m);
+        assert_eq!(c.n_faces(), 8);
+        let v = validate(&c).unwrap();
+        assert_eq!((v.duplicate_faces, v.degenerate_faces, v.non_manifold_edges), (0, 0, 0));
+        assert_eq!(v.boundary_edges, 8);
+        assert_eq!(v.components, 1);
+    }
+}
