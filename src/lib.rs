@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod io;
+pub mod laplacian;
 pub mod mesh;
 
 pub use io::{ReadError, read_mesh};
