@@ -13,6 +13,10 @@
 pub mod io;
 pub mod laplacian;
 pub mod mesh;
+pub mod pipeline;
+pub mod report;
 
 pub use io::{ReadError, read_mesh};
 pub use mesh::Mesh;
+pub use pipeline::{Error, Params, Progress, recognize, recognize_file};
+pub use report::Report;
