@@ -282,11 +282,7 @@ impl IntrinsicMesh {
             }
             i = j;
         }
-        Self {
-            tail,
-            twin,
-            length,
-        }
+        Self { tail, twin, length }
     }
 
     fn n_faces(&self) -> usize {
@@ -456,7 +452,11 @@ mod tests {
 
     /// x^T W x for a dense x.
     fn energy(op: &Operator, x: &[f64]) -> f64 {
-        op.apply_stiffness(x).iter().zip(x).map(|(a, b)| a * b).sum()
+        op.apply_stiffness(x)
+            .iter()
+            .zip(x)
+            .map(|(a, b)| a * b)
+            .sum()
     }
 
     #[test]
@@ -559,7 +559,9 @@ mod tests {
         for (x, y) in a.mass.iter().zip(&b.mass) {
             assert!((x - y).abs() < 1e-12);
         }
-        let x: Vec<f64> = (0..m.n_vertices()).map(|i| (i as f64 * 0.37).sin()).collect();
+        let x: Vec<f64> = (0..m.n_vertices())
+            .map(|i| (i as f64 * 0.37).sin())
+            .collect();
         assert!((energy(&a, &x) - energy(&b, &x)).abs() < 1e-9 * energy(&a, &x));
         assert!((b.area / a.area - 9.0).abs() < 1e-9);
     }

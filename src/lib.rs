@@ -10,6 +10,7 @@
 //! retention ([`heat`]) -> clusters -> features -> report.
 #![warn(missing_docs)]
 
+pub mod heat;
 pub mod io;
 pub mod laplacian;
 pub mod mesh;

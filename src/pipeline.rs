@@ -139,7 +139,8 @@ impl Params {
         );
         put(
             "edge_length",
-            self.edge_length.map_or(serde_json::Value::Null, |l| l.into()),
+            self.edge_length
+                .map_or(serde_json::Value::Null, |l| l.into()),
         );
         put("intrinsic_delaunay", self.intrinsic_delaunay.into());
         put("seed", self.seed.into());

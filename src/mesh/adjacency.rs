@@ -160,8 +160,11 @@ mod tests {
         }
         let mut m = a.clone();
         m.positions.extend(b.positions);
-        m.triangles
-            .extend(b.triangles.iter().map(|t| [t[0] + off, t[1] + off, t[2] + off]));
+        m.triangles.extend(
+            b.triangles
+                .iter()
+                .map(|t| [t[0] + off, t[1] + off, t[2] + off]),
+        );
         let (id, count) = components(&m);
         assert_eq!(count, 2);
         assert_eq!(id[0], 0);

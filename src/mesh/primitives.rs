@@ -58,11 +58,7 @@ pub fn icosphere(r: f64, level: u32) -> Mesh {
             *mid.entry(key).or_insert_with(|| {
                 let pa = positions[a as usize];
                 let pb = positions[b as usize];
-                positions.push(normalize([
-                    pa[0] + pb[0],
-                    pa[1] + pb[1],
-                    pa[2] + pb[2],
-                ]));
+                positions.push(normalize([pa[0] + pb[0], pa[1] + pb[1], pa[2] + pb[2]]));
                 (positions.len() - 1) as u32
             })
         };

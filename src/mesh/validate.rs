@@ -21,7 +21,9 @@ pub enum MeshError {
         value: f64,
     },
     /// A triangle refers to a vertex that does not exist.
-    #[error("triangle {triangle} refers to vertex {index}, but there are only {n_vertices} vertices")]
+    #[error(
+        "triangle {triangle} refers to vertex {index}, but there are only {n_vertices} vertices"
+    )]
     IndexOutOfRange {
         /// Index of the triangle.
         triangle: usize,
@@ -238,7 +240,10 @@ mod tests {
         let c = cleaned(&m);
         assert_eq!(c.n_faces(), 8);
         let v = validate(&c).unwrap();
-        assert_eq!((v.duplicate_faces, v.degenerate_faces, v.non_manifold_edges), (0, 0, 0));
+        assert_eq!(
+            (v.duplicate_faces, v.degenerate_faces, v.non_manifold_edges),
+            (0, 0, 0)
+        );
         assert_eq!(v.boundary_edges, 8);
         assert_eq!(v.components, 1);
     }

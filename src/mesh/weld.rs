@@ -41,7 +41,10 @@ pub fn weld_exact(soup: &[[[f64; 3]; 3]]) -> Mesh {
 /// returns the welded mesh and, for each input vertex, its new index. A vertex joins the first
 /// kept vertex (in input order) within `tol`, so the result does not depend on hash order.
 pub fn weld_tolerance(mesh: &Mesh, tol: f64) -> (Mesh, Vec<u32>) {
-    assert!(tol > 0.0 && tol.is_finite(), "weld tolerance must be positive");
+    assert!(
+        tol > 0.0 && tol.is_finite(),
+        "weld tolerance must be positive"
+    );
     let cell = |p: [f64; 3]| -> [i64; 3] {
         [
             (p[0] / tol).floor() as i64,
