@@ -10,12 +10,17 @@
 //! retention ([`heat`]) -> clusters -> features -> report.
 #![warn(missing_docs)]
 
+pub mod features;
+pub mod ffi;
+pub mod filtering;
 pub mod heat;
 pub mod io;
 pub mod laplacian;
 pub mod mesh;
+pub mod persistence;
 pub mod pipeline;
 pub mod report;
+pub mod spectrum;
 
 pub use io::{ReadError, read_mesh};
 pub use mesh::Mesh;

@@ -8,7 +8,9 @@
 use crate::io::ReadError;
 use crate::laplacian::OperatorError;
 use crate::mesh::{Mesh, MeshError};
-use crate::report::{InputInfo, Report, SCHEMA};
+use crate::features::patches::Patches;
+use crate::features::{FeatureParams, centroid, rims};
+use crate::report::{CrossSection, Feature, InputInfo, Report, SCHEMA};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
@@ -252,12 +254,47 @@ pub fn recognize(
             )));
         }
     }
-    if !progress.update("laplacian", 0.0) {
+    // Work on the triangles that can be analysed: degenerate and duplicate ones dropped,
+    // restricted to the region of interest; `to_input` maps working vertices back.
+    let cleaned = crate::mesh::validate::cleaned(mesh);
+    let mut keep = vec![params.region.is_none(); mesh.n_vertices()];
+    if let Some(region) = &params.region {
+        for &v in region {
+            keep[v as usize] = true;
+        }
+    }
+    let (work, to_input) = cleaned.submesh(&keep);
+    if work.n_faces() == 0 {
+        return Err(Error::InvalidParams(
+            "the region of interest holds no whole triangle".into(),
+        ));
+    }
+    timer.lap("read");
+    if !progress.update("features", 0.0) {
         return Err(Error::Cancelled);
     }
-    let features = Vec::new();
+    let fp = FeatureParams::default();
+    let patches = Patches::new(&work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
+    let found = rims::find(&work, &patches, &fp);
+    let mut features: Vec<Feature> = found
+        .into_iter()
+        .map(|f| to_report_feature(&work, f, &to_input))
+        .collect();
+    sort_features(&mut features);
     timer.lap("features");
-    let leftover = (0..mesh.n_vertices() as u32).collect();
+    let mut in_feature = vec![false; mesh.n_vertices()];
+    for f in &features {
+        for &v in &f.vertices {
+            in_feature[v as usize] = true;
+        }
+    }
+    let leftover = to_input
+        .iter()
+        .copied()
+        .filter(|&v| !in_feature[v as usize])
+        .collect::<std::collections::BTreeSet<u32>>()
+        .into_iter()
+        .collect();
     Ok(Report {
         schema: SCHEMA.to_string(),
         input: InputInfo {
@@ -271,4 +308,51 @@ pub fn recognize(
         leftover,
         timings_ms: timer.timings,
     })
+}
+
+/// A rim feature of the working mesh as a report feature over the input's vertices.
+fn to_report_feature(work: &Mesh, f: rims::RimFeature, to_input: &[u32]) -> Feature {
+    let c = centroid(work, &f.vertices);
+    let mut vertices: Vec<u32> = f.vertices.iter().map(|&v| to_input[v as usize]).collect();
+    vertices.sort_unstable();
+    let mut direction = f.direction;
+    if f.through && !rims::canonical(direction) {
+        direction = [-direction[0], -direction[1], -direction[2]];
+    }
+    Feature {
+        id: 0,
+        kind: f.kind,
+        through: f.through,
+        direction,
+        height: f.height,
+        centroid: c,
+        base_point: f.base_point,
+        cross_section: CrossSection {
+            shape: f.profile.shape.to_string(),
+            area: f.profile.area,
+            dimensions: f.profile.dimensions,
+            outline: f.outline,
+        },
+        vertices,
+        confidence: f.rim_agreement,
+    }
+}
+
+/// Orders features independently of the mesh's numbering (by kind, then base point rounded to
+/// 1e-6 of the coordinates' scale) and numbers them.
+fn sort_features(features: &mut [Feature]) {
+    let key = |f: &Feature| {
+        let r = |x: f64| (x * 1e6).round() as i64;
+        (
+            f.kind.as_str(),
+            r(f.base_point[0]),
+            r(f.base_point[1]),
+            r(f.base_point[2]),
+            r(f.height),
+        )
+    };
+    features.sort_by(|a, b| key(a).cmp(&key(b)));
+    for (i, f) in features.iter_mut().enumerate() {
+        f.id = i;
+    }
 }

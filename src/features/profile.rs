@@ -1,0 +1,385 @@
+//! Classification and measures of a feature's profile: a closed polygon in its host plane.
+//!
+//! Rules, in order (angles are the turning angles at the polygon's vertices; a *corner* turns
+//! by more than 45 degrees):
+//! - no corner and the vertices fit a circle to 1% of its radius: `circle` (`radius`), area
+//!   `pi r^2` (exact for the inscribed polygon of a tessellation, whose vertices lie on the
+//!   circle, unlike the polygon's own area);
+//! - no corner and the area matches an obround of the minimum-area rectangle's width and
+//!   length to 3%: `slot` (`width`, `length`, `angle_deg`);
+//! - four corners of about 90 degrees filling their minimum-area rectangle to 97%:
+//!   `rectangle` (`width <= length`, `angle_deg` of the long side from the plane's `u` axis, in
+//!   [0, 180));
+//! - six corners of about 60 degrees, convex: `hexagon` (`side`, `across_flats`,
+//!   `across_corners`);
+//! - six corners, five of +90 and one of -90 degrees: `L` (`width`, `length`, `angle_deg` of its
+//!   bounding rectangle);
+//! - otherwise `polygon` with its `sides` when it has corners, else `other`.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+/// A classified profile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// The report's shape name.
+    pub shape: &'static str,
+    /// Area, in squared mesh units.
+    pub area: f64,
+    /// The shape's measures, in mesh units and degrees.
+    pub dimensions: BTreeMap<String, f64>,
+    /// Area centroid of the polygon, in plane coordinates.
+    pub centroid: [f64; 2],
+}
+
+/// Signed area (positive counter-clockwise) and area centroid of a closed polygon.
+pub fn area_centroid(p: &[[f64; 2]]) -> (f64, [f64; 2]) {
+    let n = p.len();
+    let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    // Relative to the first vertex, for precision far from the origin.
+    let o = p[0];
+    for i in 0..n {
+        let (x0, y0) = (p[i][0] - o[0], p[i][1] - o[1]);
+        let j = (i + 1) % n;
+        let (x1, y1) = (p[j][0] - o[0], p[j][1] - o[1]);
+        let c = x0 * y1 - x1 * y0;
+        a += c;
+        cx += (x0 + x1) * c;
+        cy += (y0 + y1) * c;
+    }
+    a *= 0.5;
+    if a.abs() < 1e-300 {
+        return (0.0, o);
+    }
+    (a, [o[0] + cx / (6.0 * a), o[1] + cy / (6.0 * a)])
+}
+
+/// Least-squares (Kasa) circle through `p`: centre and radius.
+pub fn fit_circle(p: &[[f64; 2]]) -> Option<([f64; 2], f64)> {
+    let n = p.len() as f64;
+    let (mx, my) = (
+        p.iter().map(|q| q[0]).sum::<f64>() / n,
+        p.iter().map(|q| q[1]).sum::<f64>() / n,
+    );
+    // Solve for centre (a, b) in centred coordinates: [Suu Suv; Suv Svv] [a b] = 1/2 [Suuu+Suvv; Svvv+Svuu].
+    let (mut suu, mut suv, mut svv, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for q in p {
+        let (u, v) = (q[0] - mx, q[1] - my);
+        suu += u * u;
+        suv += u * v;
+        svv += v * v;
+        r1 += 0.5 * u * (u * u + v * v);
+        r2 += 0.5 * v * (u * u + v * v);
+    }
+    let det = suu * svv - suv * suv;
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let a = (r1 * svv - r2 * suv) / det;
+    let b = (suu * r2 - suv * r1) / det;
+    let r = (a * a + b * b + (suu + svv) / n).sqrt();
+    Some(([a + mx, b + my], r))
+}
+
+/// Convex hull (counter-clockwise, Andrew's monotone chain).
+fn hull(p: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut pts = p.to_vec();
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut h: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = h.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &q in iter {
+            while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], q) <= 0.0 {
+                h.pop();
+            }
+            h.push(q);
+        }
+        h.pop();
+    }
+    h
+}
+
+/// Minimum-area enclosing rectangle: (width, length, angle of the long side in degrees in
+/// [0, 180)).
+pub fn min_rectangle(p: &[[f64; 2]]) -> (f64, f64, f64) {
+    let h = hull(p);
+    let mut best = (f64::INFINITY, 0.0, 0.0, 0.0);
+    for i in 0..h.len() {
+        let j = (i + 1) % h.len();
+        let (dx, dy) = (h[j][0] - h[i][0], h[j][1] - h[i][1]);
+        let len = (dx * dx + dy * dy).sqrt();
+        if len == 0.0 {
+            continue;
+        }
+        let (ux, uy) = (dx / len, dy / len);
+        let (mut a0, mut a1, mut b0, mut b1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for q in &h {
+            let a = q[0] * ux + q[1] * uy;
+            let b = -q[0] * uy + q[1] * ux;
+            a0 = a0.min(a);
+            a1 = a1.max(a);
+            b0 = b0.min(b);
+            b1 = b1.max(b);
+        }
+        let (ea, eb) = (a1 - a0, b1 - b0);
+        if ea * eb < best.0 - 1e-12 * ea * eb {
+            let ang = uy.atan2(ux);
+            best = (ea * eb, ea, eb, ang);
+        }
+    }
+    let (_, ea, eb, ang) = best;
+    let (w, l, mut angle) = if ea >= eb {
+        (eb, ea, ang)
+    } else {
+        (ea, eb, ang + PI / 2.0)
+    };
+    angle = angle.to_degrees().rem_euclid(180.0);
+    if angle > 180.0 - 1e-6 {
+        angle = 0.0;
+    }
+    (w, l, angle)
+}
+
+/// Turning angles (radians, positive left) at each vertex of a counter-clockwise polygon,
+/// after dropping vertices closer than `1e-9` of the perimeter to their predecessor.
+fn turning(p: &[[f64; 2]]) -> Vec<f64> {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let a = p[(i + n - 1) % n];
+            let b = p[i];
+            let c = p[(i + 1) % n];
+            let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+            let (vx, vy) = (c[0] - b[0], c[1] - b[1]);
+            (ux * vy - uy * vx).atan2(ux * vx + uy * vy)
+        })
+        .collect()
+}
+
+/// Merges runs of small turns into single corners: returns the total turn of each corner
+/// (a run of consecutive vertices whose turns are each above 5 degrees and that together turn
+/// more than 45 degrees, within a span shorter than 15% of the perimeter).
+fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
+    let n = p.len();
+    let seg = |i: usize| {
+        let a = p[i];
+        let b = p[(i + 1) % n];
+        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+    };
+    let perimeter: f64 = (0..n).map(seg).sum();
+    let small = 5f64.to_radians();
+    let corner = 45f64.to_radians();
+    // Start after a straight vertex so no run wraps around the start.
+    let Some(start) = (0..n).find(|&i| turns[i].abs() <= small) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < n {
+        let k = (start + i) % n;
+        if turns[k].abs() <= small {
+            i += 1;
+            continue;
+        }
+        let sign = turns[k].signum();
+        let (mut total, mut span) = (0.0, 0.0);
+        let mut j = i;
+        while j < n {
+            let kk = (start + j) % n;
+            if turns[kk].abs() <= small || turns[kk].signum() != sign {
+                break;
+            }
+            total += turns[kk];
+            if j > i {
+                span += seg((start + j - 1) % n);
+            }
+            j += 1;
+        }
+        if total.abs() > corner && span < 0.15 * perimeter {
+            out.push(total);
+        }
+        i = j.max(i + 1);
+    }
+    out
+}
+
+/// Classifies and measures the closed polygon `p` (plane coordinates, either orientation).
+pub fn classify(p: &[[f64; 2]]) -> Profile {
+    let mut p = p.to_vec();
+    let (signed, centroid) = area_centroid(&p);
+    if signed < 0.0 {
+        p.reverse();
+    }
+    let area = signed.abs();
+    let mut dims = BTreeMap::new();
+    let n = p.len();
+    let turns = turning(&p);
+    let max_turn = turns.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    let convex = turns.iter().all(|&t| t > -10f64.to_radians());
+    let (w, l, angle) = min_rectangle(&p);
+    let sharp = corners(&p, &turns);
+    let out = |shape, area, dims| Profile {
+        shape,
+        area,
+        dimensions: dims,
+        centroid,
+    };
+    if n >= 8 && max_turn < 45f64.to_radians() {
+        if let Some((c, r)) = fit_circle(&p) {
+            let dev = p
+                .iter()
+                .map(|q| (((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() - r).abs())
+                .fold(0.0, f64::max);
+            if dev < 0.01 * r {
+                dims.insert("radius".into(), r);
+                return Profile {
+                    shape: "circle",
+                    area: PI * r * r,
+                    dimensions: dims,
+                    centroid: c,
+                };
+            }
+        }
+        let obround = w * l - w * w * (1.0 - PI / 4.0);
+        if convex && w < 0.95 * l && (area - obround).abs() < 0.03 * obround {
+            dims.insert("width".into(), w);
+            dims.insert("length".into(), l);
+            dims.insert("angle_deg".into(), angle);
+            return out("slot", obround, dims);
+        }
+        return out("other", area, dims);
+    }
+    let near = |t: f64, deg: f64| (t.to_degrees() - deg).abs() < 15.0;
+    if sharp.len() == 4 && convex && sharp.iter().all(|&t| near(t, 90.0)) && area > 0.97 * w * l
+    {
+        dims.insert("width".into(), w);
+        dims.insert("length".into(), l);
+        dims.insert("angle_deg".into(), angle);
+        return out("rectangle", area, dims);
+    }
+    if sharp.len() == 6 && convex && sharp.iter().all(|&t| near(t, 60.0)) {
+        // Regular hexagon: area = 3 sqrt(3) / 2 s^2.
+        let s = (2.0 * area / (3.0 * 3f64.sqrt())).sqrt();
+        dims.insert("side".into(), s);
+        dims.insert("across_flats".into(), 3f64.sqrt() * s);
+        dims.insert("across_corners".into(), 2.0 * s);
+        return out("hexagon", area, dims);
+    }
+    if sharp.len() == 6
+        && sharp.iter().filter(|&&t| near(t, 90.0)).count() == 5
+        && sharp.iter().filter(|&&t| near(t, -90.0)).count() == 1
+    {
+        dims.insert("width".into(), w);
+        dims.insert("length".into(), l);
+        dims.insert("angle_deg".into(), angle);
+        return out("L", area, dims);
+    }
+    if !sharp.is_empty() {
+        dims.insert("sides".into(), sharp.len() as f64);
+        return out("polygon", area, dims);
+    }
+    out("other", area, dims)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn resample(corners: &[[f64; 2]], step: f64) -> Vec<[f64; 2]> {
+        let mut out = Vec::new();
+        for i in 0..corners.len() {
+            let a = corners[i];
+            let b = corners[(i + 1) % corners.len()];
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let k = (len / step).ceil().max(1.0) as usize;
+            for j in 0..k {
+                let t = j as f64 / k as f64;
+                out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        out
+    }
+
+    fn rotate(p: &[[f64; 2]], deg: f64, shift: [f64; 2]) -> Vec<[f64; 2]> {
+        let (s, c) = deg.to_radians().sin_cos();
+        p.iter()
+            .map(|q| [c * q[0] - s * q[1] + shift[0], s * q[0] + c * q[1] + shift[1]])
+            .collect()
+    }
+
+    #[test]
+    fn circle_from_a_coarse_and_a_fine_tessellation() {
+        for n in [13, 40] {
+            let p: Vec<[f64; 2]> = (0..n)
+                .map(|i| {
+                    let a = 2.0 * PI * i as f64 / n as f64;
+                    [20.0 + 8.0 * a.cos(), -5.0 + 8.0 * a.sin()]
+                })
+                .collect();
+            let pr = classify(&p);
+            assert_eq!(pr.shape, "circle");
+            assert!((pr.dimensions["radius"] - 8.0).abs() < 1e-9);
+            assert!((pr.area - PI * 64.0).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn rotated_rectangle_with_sides_sampled_at_2mm() {
+        let rect = [[0.0, 0.0], [30.0, 0.0], [30.0, 12.0], [0.0, 12.0]];
+        let p = rotate(&resample(&rect, 2.0), 30.0, [5.0, 7.0]);
+        let pr = classify(&p);
+        assert_eq!(pr.shape, "rectangle");
+        assert!((pr.dimensions["width"] - 12.0).abs() < 1e-9);
+        assert!((pr.dimensions["length"] - 30.0).abs() < 1e-9);
+        assert!((pr.dimensions["angle_deg"] - 30.0).abs() < 1e-9);
+        assert!((pr.area - 360.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn hexagon_l_and_slot() {
+        let hex: Vec<[f64; 2]> = (0..6)
+            .map(|i| {
+                let a = PI / 3.0 * i as f64;
+                [6.0 * a.cos(), 6.0 * a.sin()]
+            })
+            .collect();
+        let pr = classify(&resample(&hex, 1.5));
+        assert_eq!(pr.shape, "hexagon");
+        assert!((pr.dimensions["side"] - 6.0).abs() < 1e-9);
+        let l = [
+            [0.0, 0.0],
+            [20.0, 0.0],
+            [20.0, 6.0],
+            [6.0, 6.0],
+            [6.0, 15.0],
+            [0.0, 15.0],
+        ];
+        let pr = classify(&resample(&l, 2.0));
+        assert_eq!(pr.shape, "L");
+        assert!((pr.area - (20.0 * 6.0 + 6.0 * 9.0)).abs() < 1e-9);
+        // Obround: width 8, length 24 (centres 16 apart), arcs sampled every 15 degrees.
+        let mut slot = Vec::new();
+        for (cx, a0) in [(16.0, -PI / 2.0), (0.0, PI / 2.0)] {
+            for i in 0..=12 {
+                let a = a0 + PI * i as f64 / 12.0;
+                slot.push([cx + 4.0 * a.cos(), 4.0 * a.sin()]);
+            }
+        }
+        let pr = classify(&slot);
+        assert_eq!(pr.shape, "slot");
+        assert!((pr.dimensions["width"] - 8.0).abs() < 0.05);
+        assert!((pr.dimensions["length"] - 24.0).abs() < 0.05);
+    }
+}

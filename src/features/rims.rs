@@ -1,0 +1,339 @@
+//! Features bounded by rims: inner boundary loops of planar faces.
+//!
+//! A planar face's boundary loops, walked with the face on the left (triangles are
+//! counter-clockwise seen from outside), run counter-clockwise around its outline and clockwise
+//! around its holes. Each hole loop is a candidate rim. Beyond it lies the feature: the
+//! triangles reached from the loop without entering the host face and without crossing any
+//! other rim (so nested features, a boss on a boss or a counterbore, stay separate). Whether the
+//! region rises above the host plane or sinks below it makes it a protrusion or a pocket; the
+//! convex or concave turn of the surface at the rim, which should agree, sets the confidence.
+
+use super::patches::{NO_TWIN, Patches, endpoints, opposite};
+use super::profile::{self, Profile};
+use super::{FeatureParams, plane_basis};
+use crate::mesh::{Mesh, dot, norm, scale, sub};
+use crate::report::FeatureKind;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A feature found from a rim.
+#[derive(Debug, Clone)]
+pub struct RimFeature {
+    /// Protrusion or pocket.
+    pub kind: FeatureKind,
+    /// Opens on an opposite face too (a through hole).
+    pub through: bool,
+    /// The host face's outward normal (unit).
+    pub direction: [f64; 3],
+    /// Height or depth along `direction`, in mesh units.
+    pub height: f64,
+    /// Where the profile's centroid meets the host plane.
+    pub base_point: [f64; 3],
+    /// The classified rim polygon.
+    pub profile: Profile,
+    /// The rim, in mesh coordinates, in order.
+    pub outline: Vec<[f64; 3]>,
+    /// The feature's vertices (walls and tip or floor, with the rim), ascending.
+    pub vertices: Vec<u32>,
+    /// The feature's triangles, ascending.
+    pub triangles: Vec<u32>,
+    /// Fraction of the rim's length whose turn (convex or concave) agrees with the kind.
+    pub rim_agreement: f64,
+}
+
+/// A boundary loop of a patch: its halfedges in order.
+#[derive(Debug, Clone)]
+struct Loop {
+    patch: u32,
+    halfedges: Vec<u32>,
+}
+
+/// Chains the border halfedges of each planar patch into loops and returns the inner ones.
+fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
+    let mut border_of: Vec<Vec<u32>> = vec![Vec::new(); patches.patches.len()];
+    for h in 0..3 * mesh.n_faces() as u32 {
+        let p = patches.of_triangle[(h / 3) as usize];
+        if patches.patches[p as usize].planar && patches.is_patch_border(h) {
+            border_of[p as usize].push(h);
+        }
+    }
+    let mut out = Vec::new();
+    for (p, hs) in border_of.iter().enumerate() {
+        if hs.is_empty() {
+            continue;
+        }
+        let patch = &patches.patches[p];
+        let (u, v) = plane_basis(patch.normal);
+        let mut by_tail: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+        for &h in hs {
+            by_tail.entry(endpoints(mesh, h).0).or_default().push(h);
+        }
+        let mut used: BTreeSet<u32> = BTreeSet::new();
+        for &start in hs {
+            if used.contains(&start) {
+                continue;
+            }
+            let mut lp = vec![start];
+            used.insert(start);
+            let first = endpoints(mesh, start).0;
+            let mut cur = start;
+            let mut closed = false;
+            loop {
+                let head = endpoints(mesh, cur).1;
+                if head == first {
+                    closed = true;
+                    break;
+                }
+                let next = by_tail
+                    .get(&head)
+                    .and_then(|c| c.iter().find(|h| !used.contains(h)).copied());
+                match next {
+                    Some(n) => {
+                        used.insert(n);
+                        lp.push(n);
+                        cur = n;
+                    }
+                    None => break,
+                }
+            }
+            if !closed || lp.len() < 3 {
+                continue;
+            }
+            // Signed area in the patch's plane: negative for a hole.
+            let pts: Vec<[f64; 2]> = lp
+                .iter()
+                .map(|&h| {
+                    let q = mesh.positions[endpoints(mesh, h).0 as usize];
+                    [dot(q, u), dot(q, v)]
+                })
+                .collect();
+            let (a, _) = profile::area_centroid(&pts);
+            if a < 0.0 {
+                out.push(Loop {
+                    patch: p as u32,
+                    halfedges: lp,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Finds every rim-bounded feature of `mesh`.
+pub fn find(mesh: &Mesh, patches: &Patches, params: &FeatureParams) -> Vec<RimFeature> {
+    let loops = inner_loops(mesh, patches);
+    let total_area = mesh.area();
+    // Every rim halfedge, and its twin, blocks the floods; remember whose loop it is.
+    let mut rim_of: BTreeMap<u32, usize> = BTreeMap::new();
+    for (i, l) in loops.iter().enumerate() {
+        for &h in &l.halfedges {
+            rim_of.insert(h, i);
+            let t = patches.halfedges.twin[h as usize];
+            if t != NO_TWIN {
+                rim_of.insert(t, i);
+            }
+        }
+    }
+    let mut seen: BTreeSet<Vec<u32>> = BTreeSet::new();
+    let mut found: Vec<RimFeature> = Vec::new();
+    for (li, l) in loops.iter().enumerate() {
+        let host = &patches.patches[l.patch as usize];
+        let n = host.normal;
+        // Flood from the triangles across the rim.
+        let mut in_region = BTreeSet::new();
+        let mut stack = Vec::new();
+        let mut open = false;
+        for &h in &l.halfedges {
+            let t = patches.halfedges.twin[h as usize];
+            if t == NO_TWIN {
+                open = true;
+                continue;
+            }
+            if in_region.insert(t / 3) {
+                stack.push(t / 3);
+            }
+        }
+        if open {
+            continue;
+        }
+        let mut touched: BTreeSet<usize> = BTreeSet::new();
+        let mut area = 0.0;
+        let mut leaked = false;
+        while let Some(f) = stack.pop() {
+            area += mesh.face_area(f as usize);
+            if area > params.max_area_fraction * total_area {
+                leaked = true;
+                break;
+            }
+            for k in 0..3 {
+                let h = 3 * f + k;
+                if let Some(&other) = rim_of.get(&h) {
+                    // Blocked by another rim. Seen from beyond that rim (not from its own
+                    // face), the region ends there: a through hole's far end.
+                    if other != li && patches.of_triangle[f as usize] != loops[other].patch {
+                        touched.insert(other);
+                    }
+                    continue;
+                }
+                let t = patches.halfedges.twin[h as usize];
+                if t == NO_TWIN {
+                    continue;
+                }
+                let g = t / 3;
+                if patches.of_triangle[g as usize] == l.patch {
+                    continue;
+                }
+                if in_region.insert(g) {
+                    stack.push(g);
+                }
+            }
+        }
+        if leaked || in_region.is_empty() {
+            continue;
+        }
+        let triangles: Vec<u32> = in_region.into_iter().collect();
+        // Rim geometry: its vertices lie in the host plane.
+        let rim_pts: Vec<[f64; 3]> = l
+            .halfedges
+            .iter()
+            .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
+            .collect();
+        let d0 = rim_pts.iter().map(|&p| dot(n, p)).sum::<f64>() / rim_pts.len() as f64;
+        let mut verts = BTreeSet::new();
+        for &f in &triangles {
+            for &v in &mesh.triangles[f as usize] {
+                verts.insert(v);
+            }
+        }
+        let vertices: Vec<u32> = verts.into_iter().collect();
+        // Rising or sinking: mean signed offset of the region's vertices from the host plane.
+        let offsets: Vec<f64> = vertices
+            .iter()
+            .map(|&v| dot(n, mesh.positions[v as usize]) - d0)
+            .collect();
+        let mean_off = offsets.iter().sum::<f64>() / offsets.len() as f64;
+        let kind = if mean_off > 0.0 {
+            FeatureKind::Protrusion
+        } else {
+            FeatureKind::Pocket
+        };
+        // Agreement of the rim's turn: concave (neighbour rises) for a protrusion.
+        let (mut agree, mut length) = (0.0, 0.0);
+        for &h in &l.halfedges {
+            let (a, b) = endpoints(mesh, h);
+            let t = patches.halfedges.twin[h as usize];
+            let o = mesh.positions[opposite(mesh, t) as usize];
+            let rise = dot(patches.normals[(h / 3) as usize], sub(o, mesh.positions[a as usize]));
+            let len = norm(sub(mesh.positions[b as usize], mesh.positions[a as usize]));
+            length += len;
+            if (rise > 0.0) == (kind == FeatureKind::Protrusion) {
+                agree += len;
+            }
+        }
+        // Through: the region also ends on a rim of a face whose normal opposes the host's.
+        let mut through_host = None;
+        if kind == FeatureKind::Pocket {
+            for &o in &touched {
+                let q = &patches.patches[loops[o].patch as usize];
+                if dot(q.normal, n) < -0.97 {
+                    through_host = Some(o);
+                    break;
+                }
+            }
+        }
+        let height = match through_host {
+            Some(o) => {
+                let qp: Vec<f64> = loops[o]
+                    .halfedges
+                    .iter()
+                    .map(|&h| dot(n, mesh.positions[endpoints(mesh, h).0 as usize]))
+                    .collect();
+                (d0 - qp.iter().sum::<f64>() / qp.len() as f64).abs()
+            }
+            None => cap_height(mesh, patches, &triangles, n, d0, kind, &offsets),
+        };
+        // Through holes are found from both ends: keep the end whose host normal is
+        // canonical (first significant component positive), so the result does not depend on
+        // the mesh's numbering.
+        if through_host.is_some() && !canonical(n) {
+            continue;
+        }
+        if !seen.insert(triangles.clone()) {
+            continue;
+        }
+        let (u, v) = plane_basis(n);
+        let pts2: Vec<[f64; 2]> = rim_pts.iter().map(|&p| [dot(p, u), dot(p, v)]).collect();
+        let prof = profile::classify(&pts2);
+        let base_point = {
+            let c = prof.centroid;
+            let mut p = scale(n, d0);
+            for k in 0..3 {
+                p[k] += c[0] * u[k] + c[1] * v[k];
+            }
+            p
+        };
+        found.push(RimFeature {
+            kind,
+            through: through_host.is_some(),
+            direction: n,
+            height,
+            base_point,
+            profile: prof,
+            outline: rim_pts,
+            vertices,
+            triangles,
+            rim_agreement: if length > 0.0 { agree / length } else { 0.0 },
+        });
+    }
+    found
+}
+
+/// Whether `n`'s first component larger than 1e-6 in magnitude is positive.
+pub fn canonical(n: [f64; 3]) -> bool {
+    n.iter().find(|c| c.abs() > 1e-6).is_none_or(|&c| c > 0.0)
+}
+
+/// Height of a feature: the distance from the host plane to its cap, the planar face of the
+/// region parallel to the host and farthest from it (averaged over the cap's vertices, which is
+/// robust to vertex noise); without such a cap, the farthest vertex.
+fn cap_height(
+    mesh: &Mesh,
+    patches: &Patches,
+    triangles: &[u32],
+    n: [f64; 3],
+    d0: f64,
+    kind: FeatureKind,
+    offsets: &[f64],
+) -> f64 {
+    let sign = if kind == FeatureKind::Protrusion { 1.0 } else { -1.0 };
+    let region: BTreeSet<u32> = triangles.iter().copied().collect();
+    let mut by_patch: BTreeMap<u32, (f64, usize)> = BTreeMap::new();
+    for &f in triangles {
+        let p = patches.of_triangle[f as usize];
+        let e = by_patch.entry(p).or_insert((0.0, 0));
+        e.1 += 1;
+    }
+    let mut best: Option<f64> = None;
+    for (&p, &(_, count)) in &by_patch {
+        let patch = &patches.patches[p as usize];
+        // The cap must be wholly inside the region, planar and parallel to the host.
+        if count != patch.triangles.len() || !patch.planar || dot(patch.normal, n) < 0.99 {
+            continue;
+        }
+        debug_assert!(patch.triangles.iter().all(|f| region.contains(f)));
+        let mut vs = BTreeSet::new();
+        for &f in &patch.triangles {
+            for &v in &mesh.triangles[f as usize] {
+                vs.insert(v);
+            }
+        }
+        let h = vs
+            .iter()
+            .map(|&v| sign * (dot(n, mesh.positions[v as usize]) - d0))
+            .sum::<f64>()
+            / vs.len() as f64;
+        if best.is_none_or(|b| h > b) {
+            best = Some(h);
+        }
+    }
+    best.unwrap_or_else(|| offsets.iter().map(|o| sign * o).fold(0.0, f64::max))
+}
