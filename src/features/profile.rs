@@ -168,9 +168,9 @@ fn turning(p: &[[f64; 2]]) -> Vec<f64> {
         .collect()
 }
 
-/// Merges runs of small turns into single corners: returns the total turn of each corner
-/// (a run of consecutive vertices whose turns are each above 5 degrees and that together turn
-/// more than 45 degrees, within a span shorter than 15% of the perimeter).
+/// The corners of a polygon, as their total turns: a vertex turning by more than 45 degrees,
+/// or a run of consecutive vertices turning each by 10 to 45 degrees the same way that together
+/// turn more than 45 degrees within a span shorter than 15% of the perimeter.
 fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
     let n = p.len();
     let seg = |i: usize| {
@@ -179,17 +179,23 @@ fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
         ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
     };
     let perimeter: f64 = (0..n).map(seg).sum();
-    let small = 5f64.to_radians();
+    let small = 10f64.to_radians();
     let corner = 45f64.to_radians();
-    // Start after a straight vertex so no run wraps around the start.
-    let Some(start) = (0..n).find(|&i| turns[i].abs() <= small) else {
-        return Vec::new();
-    };
+    // A turn above the corner angle is a corner on its own (a tessellation's polygon may be
+    // nothing but corners); runs of smaller turns (a rounded or finely sampled corner) are
+    // merged. Start after a straight or sharp vertex so no run wraps around the start.
+    let is_run = |t: f64| t.abs() > small && t.abs() <= corner;
+    let start = (0..n).find(|&i| !is_run(turns[i])).unwrap_or(0);
     let mut out = Vec::new();
     let mut i = 0;
     while i < n {
         let k = (start + i) % n;
-        if turns[k].abs() <= small {
+        if turns[k].abs() > corner {
+            out.push(turns[k]);
+            i += 1;
+            continue;
+        }
+        if !is_run(turns[k]) {
             i += 1;
             continue;
         }
@@ -198,7 +204,7 @@ fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
         let mut j = i;
         while j < n {
             let kk = (start + j) % n;
-            if turns[kk].abs() <= small || turns[kk].signum() != sign {
+            if !is_run(turns[kk]) || turns[kk].signum() != sign {
                 break;
             }
             total += turns[kk];
@@ -215,9 +221,34 @@ fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The polygon without the vertices that end a segment shorter than a quarter of the median
+/// segment: on a noisy scan such a segment's direction is mostly noise, and its turn would read
+/// as a corner.
+fn drop_short_segments(p: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let n = p.len();
+    if n < 8 {
+        return p.to_vec();
+    }
+    let len = |i: usize| {
+        let (a, b) = (p[i], p[(i + 1) % n]);
+        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+    };
+    let mut lens: Vec<f64> = (0..n).map(len).collect();
+    lens.sort_by(f64::total_cmp);
+    let cut = 0.25 * lens[n / 2];
+    let mut out = vec![p[0]];
+    for &q in &p[1..] {
+        let last = *out.last().unwrap();
+        if ((q[0] - last[0]).powi(2) + (q[1] - last[1]).powi(2)).sqrt() >= cut {
+            out.push(q);
+        }
+    }
+    out
+}
+
 /// Classifies and measures the closed polygon `p` (plane coordinates, either orientation).
 pub fn classify(p: &[[f64; 2]]) -> Profile {
-    let mut p = p.to_vec();
+    let mut p = drop_short_segments(p);
     let (signed, centroid) = area_centroid(&p);
     if signed < 0.0 {
         p.reverse();
@@ -242,7 +273,8 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
                 .iter()
                 .map(|q| (((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() - r).abs())
                 .fold(0.0, f64::max);
-            if dev < 0.01 * r {
+            // Inscribed polygons fit exactly; 3% allows vertex noise of 0.05 mm on small holes.
+            if dev < 0.03 * r {
                 dims.insert("radius".into(), r);
                 return Profile {
                     shape: "circle",
@@ -345,6 +377,26 @@ mod tests {
         assert!((pr.dimensions["length"] - 30.0).abs() < 1e-9);
         assert!((pr.dimensions["angle_deg"] - 30.0).abs() < 1e-9);
         assert!((pr.area - 360.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn polygons_given_by_their_corners_only() {
+        let rect = rotate(&[[0.0, 0.0], [30.0, 0.0], [30.0, 12.0], [0.0, 12.0]], 30.0, [1.0, 2.0]);
+        let pr = classify(&rect);
+        assert_eq!(pr.shape, "rectangle");
+        assert!((pr.dimensions["angle_deg"] - 30.0).abs() < 1e-9);
+        let hex: Vec<[f64; 2]> = (0..6)
+            .map(|i| [5.0 * (PI / 3.0 * i as f64).cos(), 5.0 * (PI / 3.0 * i as f64).sin()])
+            .collect();
+        assert_eq!(classify(&hex).shape, "hexagon");
+        let pent: Vec<[f64; 2]> = (0..5)
+            .map(|i| [5.0 * (0.4 * PI * i as f64).cos(), 5.0 * (0.4 * PI * i as f64).sin()])
+            .collect();
+        let pr = classify(&pent);
+        assert_eq!(pr.shape, "polygon");
+        assert_eq!(pr.dimensions["sides"], 5.0);
+        let l = [[0.0, 0.0], [20.0, 0.0], [20.0, 6.0], [6.0, 6.0], [6.0, 15.0], [0.0, 15.0]];
+        assert_eq!(classify(&l).shape, "L");
     }
 
     #[test]

@@ -42,13 +42,15 @@ pub struct RimFeature {
 
 /// A boundary loop of a patch: its halfedges in order.
 #[derive(Debug, Clone)]
-struct Loop {
-    patch: u32,
-    halfedges: Vec<u32>,
+pub struct Loop {
+    /// The patch whose border it is.
+    pub patch: u32,
+    /// Its halfedges, in order, the patch on their left.
+    pub halfedges: Vec<u32>,
 }
 
 /// Chains the border halfedges of each planar patch into loops and returns the inner ones.
-fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
+pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
     let mut border_of: Vec<Vec<u32>> = vec![Vec::new(); patches.patches.len()];
     for h in 0..3 * mesh.n_faces() as u32 {
         let p = patches.of_triangle[(h / 3) as usize];
