@@ -29,6 +29,18 @@ pub enum Refine {
     Never,
 }
 
+/// Which stage 5 turns the heat clusters into features.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Features bounded by rims on planar host faces, measured from the part's faces; the
+    /// heat stages' islands confirm them (the confidence). The default: see the README's table.
+    #[default]
+    Rims,
+    /// The paper as written: the islands of the multiscale filtering are the features, the
+    /// axis is the SVD line through their clusters' centroids, the height the extent along it.
+    Paper,
+}
+
 /// User-facing parameters of the recognition, with the paper's defaults where it gives them.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -62,6 +74,11 @@ pub struct Params {
     pub seed: u64,
     /// Only these input vertices are analysed (a user's selection); `None` for all.
     pub region: Option<Vec<u32>>,
+    /// How features are formed from the clusters. Default [`Method::Rims`].
+    pub method: Method,
+    /// Skip the heat stages (1 to 4): features from the part's faces alone, in milliseconds
+    /// instead of seconds. Default false. Ignored by [`Method::Paper`], which needs them.
+    pub skip_heat: bool,
 }
 
 impl Default for Params {
@@ -79,6 +96,8 @@ impl Default for Params {
             intrinsic_delaunay: true,
             seed: 0x5EED,
             region: None,
+            method: Method::Rims,
+            skip_heat: false,
         }
     }
 }
@@ -146,6 +165,15 @@ impl Params {
         );
         put("intrinsic_delaunay", self.intrinsic_delaunay.into());
         put("seed", self.seed.into());
+        put(
+            "method",
+            match self.method {
+                Method::Rims => "rims",
+                Method::Paper => "paper",
+            }
+            .into(),
+        );
+        put("skip_heat", self.skip_heat.into());
         put(
             "region_vertices",
             self.region
@@ -270,16 +298,34 @@ pub fn recognize(
         ));
     }
     timer.lap("read");
+    let heat = if params.skip_heat && params.method == Method::Rims {
+        None
+    } else {
+        Some(heat_stages(&work, params, progress, &mut timer)?)
+    };
     if !progress.update("features", 0.0) {
         return Err(Error::Cancelled);
     }
-    let fp = FeatureParams::default();
-    let patches = Patches::new(&work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
-    let found = rims::find(&work, &patches, &fp);
-    let mut features: Vec<Feature> = found
-        .into_iter()
-        .map(|f| to_report_feature(&work, f, &to_input))
-        .collect();
+    let mut features: Vec<Feature> = match params.method {
+        Method::Rims => {
+            let fp = FeatureParams::default();
+            let patches = Patches::new(&work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
+            rims::find(&work, &patches, &fp)
+                .into_iter()
+                .map(|f| {
+                    let support = heat.as_ref().map(|h| h.support(&f.vertices));
+                    to_report_feature(&work, f, support, &to_input)
+                })
+                .collect()
+        }
+        Method::Paper => {
+            let h = heat.as_ref().expect("the paper's method runs the heat stages");
+            h.candidates
+                .iter()
+                .filter_map(|c| crate::features::paper::feature(&work, c, &to_input))
+                .collect()
+        }
+    };
     sort_features(&mut features);
     timer.lap("features");
     let mut in_feature = vec![false; mesh.n_vertices()];
@@ -311,7 +357,12 @@ pub fn recognize(
 }
 
 /// A rim feature of the working mesh as a report feature over the input's vertices.
-fn to_report_feature(work: &Mesh, f: rims::RimFeature, to_input: &[u32]) -> Feature {
+fn to_report_feature(
+    work: &Mesh,
+    f: rims::RimFeature,
+    heat_support: Option<f64>,
+    to_input: &[u32],
+) -> Feature {
     let c = centroid(work, &f.vertices);
     let mut vertices: Vec<u32> = f.vertices.iter().map(|&v| to_input[v as usize]).collect();
     vertices.sort_unstable();
@@ -334,7 +385,9 @@ fn to_report_feature(work: &Mesh, f: rims::RimFeature, to_input: &[u32]) -> Feat
             outline: f.outline,
         },
         vertices,
-        confidence: f.rim_agreement,
+        // The rim's agreement with the kind, weighed down by a quarter when the heat
+        // islands do not cover the feature.
+        confidence: f.rim_agreement * heat_support.map_or(1.0, |s| 0.75 + 0.25 * s),
     }
 }
 
@@ -355,4 +408,119 @@ fn sort_features(features: &mut [Feature]) {
     for (i, f) in features.iter_mut().enumerate() {
         f.id = i;
     }
+}
+
+/// What stages 1 to 4 give the feature stage.
+struct HeatResult {
+    /// Candidate islands of the multiscale filtering, over the working mesh's vertices.
+    candidates: Vec<crate::filtering::Candidate>,
+    /// For each working vertex, whether some candidate island holds it.
+    in_island: Vec<bool>,
+}
+
+impl HeatResult {
+    /// Fraction of `vertices` that lie in a heat island.
+    fn support(&self, vertices: &[u32]) -> f64 {
+        if vertices.is_empty() {
+            return 0.0;
+        }
+        let k = vertices
+            .iter()
+            .filter(|&&v| self.in_island[v as usize])
+            .count();
+        k as f64 / vertices.len() as f64
+    }
+}
+
+/// Stages 1 to 4 on each connected component of `work`: operator, spectrum, heat retention,
+/// persistence clustering and multiscale filtering. Components are analysed separately (each
+/// at its own unit area), as a disconnected operator would mix their time scales.
+fn heat_stages(
+    work: &Mesh,
+    params: &Params,
+    progress: &mut dyn Progress,
+    timer: &mut Timer,
+) -> Result<HeatResult, Error> {
+    use crate::filtering::{FilterParams, filter};
+    use crate::heat::{HeatParams, retention};
+    use crate::laplacian::{Operator, OperatorParams};
+    use crate::spectrum::{SpectrumError, SpectrumParams, smallest_eigenpairs};
+    let (comp, n_comp) = crate::mesh::components(work);
+    let mut candidates = Vec::new();
+    let mut in_island = vec![false; work.n_vertices()];
+    for c in 0..n_comp as u32 {
+        let keep: Vec<bool> = comp.iter().map(|&x| x == c).collect();
+        let (sub, to_work) = work.submesh(&keep);
+        if sub.n_vertices() < 4 {
+            continue;
+        }
+        let mut op_params = OperatorParams::default();
+        op_params.intrinsic_delaunay = params.intrinsic_delaunay;
+        let op = Operator::new(&sub, &op_params)?;
+        timer.lap("laplacian");
+        let mut sp = SpectrumParams::default();
+        sp.k = params.eigenpairs.min(sub.n_vertices());
+        sp.seed = params.seed;
+        let base = c as f64 / n_comp as f64;
+        let spectrum = match smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &sp, &mut |f| {
+            progress.update("eigen", base + f / n_comp as f64)
+        }) {
+            Ok(s) => s,
+            Err(SpectrumError::Cancelled) => return Err(Error::Cancelled),
+            Err(SpectrumError::NotConverged { partial, .. }) if partial.converged > 0 => {
+                // Use the pairs that did converge: the heat kernel then starts later
+                // (Retention::first_usable_time), which the report's timings show.
+                let mut s = *partial;
+                let k = s.converged;
+                s.values.truncate(k);
+                s
+            }
+            Err(e) => return Err(Error::Numerical(e.to_string())),
+        };
+        timer.lap("eigen");
+        if !progress.update("heat", base) {
+            return Err(Error::Cancelled);
+        }
+        let k = spectrum.values.len();
+        let mut hp = HeatParams::default();
+        hp.t_min = params.t_min;
+        hp.t_max = params.t_max;
+        hp.t_step = params.t_step;
+        hp.mu = params.mu;
+        let r = retention(
+            &op.mass,
+            &spectrum.values,
+            spectrum.vectors.as_ref().subcols(0, k),
+            &hp,
+        )
+        .map_err(|e| Error::Numerical(e.to_string()))?;
+        timer.lap("heat");
+        if !progress.update("cluster", base) {
+            return Err(Error::Cancelled);
+        }
+        let adj = crate::mesh::Adjacency::new(&sub);
+        let mut fp = FilterParams::default();
+        fp.levels = params.similarity_levels.clone();
+        fp.report_level = params.similarity;
+        for mut cand in filter(&adj, &sub.positions, &r.value, &fp) {
+            for v in cand.vertices.iter_mut() {
+                *v = to_work[*v as usize];
+            }
+            for cl in cand.clusters.iter_mut() {
+                for v in cl.iter_mut() {
+                    *v = to_work[*v as usize];
+                }
+            }
+            cand.tip = to_work[cand.tip as usize];
+            for &v in &cand.vertices {
+                in_island[v as usize] = true;
+            }
+            candidates.push(cand);
+        }
+        timer.lap("cluster");
+    }
+    Ok(HeatResult {
+        candidates,
+        in_island,
+    })
 }

@@ -1,2 +1,88 @@
-//! The `shape-terra` command-line tool.
-fn main() {}
+//! The `shape-terra` command-line tool: inspect a mesh (`info`), its spectrum (`spectrum`), its
+//! heat retention (`heat`), and recognize its features (`recognize`, writing report-v1).
+//!
+//! Exit codes: 0 when the command did its work (a report with no feature included), 1 when the
+//! input cannot be read or analysed or an output cannot be written (one line on standard error
+//! names the file and, where it applies, the line or byte), 2 for a command-line misuse
+//! (clap's message), 101 for an internal error (a bug: a one-line message, never a backtrace).
+
+#[path = "shape_terra_cli/bars.rs"]
+mod bars;
+#[path = "shape_terra_cli/common.rs"]
+mod common;
+#[path = "shape_terra_cli/heat_cmd.rs"]
+mod heat_cmd;
+#[path = "shape_terra_cli/info.rs"]
+mod info;
+#[path = "shape_terra_cli/numerics.rs"]
+mod numerics;
+#[path = "shape_terra_cli/ply.rs"]
+mod ply;
+#[path = "shape_terra_cli/recognize_cmd.rs"]
+mod recognize_cmd;
+#[path = "shape_terra_cli/spectrum_cmd.rs"]
+mod spectrum_cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Mechanical feature recognition (protrusions, pockets) on triangle meshes from a persistent
+/// heat signature.
+#[derive(Debug, Parser)]
+#[command(name = "shape-terra", version, about)]
+struct Cli {
+    /// No progress bars (they are also off when standard error is not a terminal).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Counts, bounding box, edge lengths and every validation finding of a mesh.
+    Info(info::InfoArgs),
+    /// The smallest eigenvalues of the unit-area Laplace-Beltrami operator.
+    Spectrum(spectrum_cmd::SpectrumArgs),
+    /// Each vertex's heat retention level and value, as a PLY for MeshLab.
+    Heat(heat_cmd::HeatArgs),
+    /// Recognize protrusions and pockets and write the report (report-v1 JSON).
+    Recognize(recognize_cmd::RecognizeArgs),
+}
+
+fn main() -> ExitCode {
+    // A bug must still end with one line, not a backtrace over the user's terminal.
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        let at = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!(
+            "shape-terra: internal error{at}: {} (please report it)",
+            msg.replace('\n', " ")
+        );
+    }));
+    let cli = Cli::parse();
+    let mut progress = bars::Bars::new(cli.quiet);
+    let result = match &cli.command {
+        Command::Info(a) => info::run(a),
+        Command::Spectrum(a) => spectrum_cmd::run(a, &mut progress),
+        Command::Heat(a) => heat_cmd::run(a, &mut progress),
+        Command::Recognize(a) => recognize_cmd::run(a, &mut progress),
+    };
+    drop(progress);
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let line = e.to_string().replace(['\n', '\r'], " ");
+            eprintln!("shape-terra: error: {line}");
+            ExitCode::FAILURE
+        }
+    }
+}

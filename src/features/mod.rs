@@ -22,6 +22,7 @@
 //!
 //! The paper's own measurement is kept as [`axis_by_centroids`] for the paper-faithful mode.
 
+pub mod paper;
 pub mod patches;
 pub mod profile;
 pub mod rims;

@@ -82,7 +82,7 @@ pub fn fit_circle(p: &[[f64; 2]]) -> Option<([f64; 2], f64)> {
 }
 
 /// Convex hull (counter-clockwise, Andrew's monotone chain).
-fn hull(p: &[[f64; 2]]) -> Vec<[f64; 2]> {
+pub fn convex_hull(p: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let mut pts = p.to_vec();
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     pts.dedup();
@@ -114,7 +114,7 @@ fn hull(p: &[[f64; 2]]) -> Vec<[f64; 2]> {
 /// Minimum-area enclosing rectangle: (width, length, angle of the long side in degrees in
 /// [0, 180)).
 pub fn min_rectangle(p: &[[f64; 2]]) -> (f64, f64, f64) {
-    let h = hull(p);
+    let h = convex_hull(p);
     let mut best = (f64::INFINITY, 0.0, 0.0, 0.0);
     for i in 0..h.len() {
         let j = (i + 1) % h.len();

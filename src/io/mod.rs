@@ -7,7 +7,16 @@
 //! seen: allocations grow with the bytes actually present.
 
 use crate::mesh::Mesh;
+use crate::mesh::weld::weld_tolerance;
 use std::fmt;
+
+mod nastran;
+mod obj;
+mod off;
+mod ply;
+mod stl;
+mod text;
+
 use std::path::{Path, PathBuf};
 
 /// Where in the input a parse failure is.
@@ -113,9 +122,34 @@ pub enum ReadError {
     },
 }
 
+/// How a mesh is read.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[non_exhaustive]
+pub struct ReadOptions {
+    /// Merge vertices closer than this distance (mesh units) after reading, for triangle soups
+    /// written with rounding. Default `None`: only STL is welded, by exact coordinate equality
+    /// (report-v1); indexed formats keep their own vertices. When set, it applies to every
+    /// format, after the exact weld of STL; must be positive and finite.
+    pub weld_tolerance: Option<f64>,
+}
+
+impl ReadOptions {
+    /// Options that weld within `tol` mesh units.
+    pub fn with_weld_tolerance(tol: f64) -> Self {
+        Self {
+            weld_tolerance: Some(tol),
+        }
+    }
+}
+
 /// Reads the mesh in `path`, choosing the reader by content first and by extension where the
 /// content is ambiguous (see [`detect_format`]).
 pub fn read_mesh(path: &Path) -> Result<Mesh, ReadError> {
+    read_mesh_with(path, &ReadOptions::default())
+}
+
+/// [`read_mesh`] with options.
+pub fn read_mesh_with(path: &Path, options: &ReadOptions) -> Result<Mesh, ReadError> {
     let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
         path: path.to_path_buf(),
         source,
@@ -124,7 +158,7 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, ReadError> {
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    parse_mesh(&bytes, ext.as_deref()).map_err(|source| ReadError::Parse {
+    parse_mesh_with(&bytes, ext.as_deref(), options).map_err(|source| ReadError::Parse {
         path: path.to_path_buf(),
         source,
     })
@@ -133,6 +167,15 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, ReadError> {
 /// Parses `bytes` as a mesh; `ext` (lower case, without the dot) is a hint used only where the
 /// content does not decide.
 pub fn parse_mesh(bytes: &[u8], ext: Option<&str>) -> Result<Mesh, ParseError> {
+    parse_mesh_with(bytes, ext, &ReadOptions::default())
+}
+
+/// [`parse_mesh`] with options.
+pub fn parse_mesh_with(
+    bytes: &[u8],
+    ext: Option<&str>,
+    options: &ReadOptions,
+) -> Result<Mesh, ParseError> {
     let format = detect_format(bytes, ext).ok_or_else(|| {
         ParseError::whole(if bytes.is_empty() {
             "empty file".to_string()
@@ -141,18 +184,92 @@ pub fn parse_mesh(bytes: &[u8], ext: Option<&str>) -> Result<Mesh, ParseError> {
                 .to_string()
         })
     })?;
-    parse_as(bytes, format)
+    let mesh = parse_as(bytes, format)?;
+    match options.weld_tolerance {
+        None => Ok(mesh),
+        Some(tol) if tol > 0.0 && tol.is_finite() => Ok(weld_tolerance(&mesh, tol).0),
+        Some(tol) => Err(ParseError::whole(format!(
+            "weld tolerance must be positive and finite, got {tol}"
+        ))),
+    }
 }
 
-/// Parses `bytes` with the reader of `format`.
-pub fn parse_as(_bytes: &[u8], _format: Format) -> Result<Mesh, ParseError> {
-    Err(ParseError::whole("reader not yet implemented"))
+/// Parses `bytes` with the reader of `format`. A file without any triangle is refused: it
+/// may be valid in its format (a point cloud) but there is nothing to analyse.
+pub fn parse_as(bytes: &[u8], format: Format) -> Result<Mesh, ParseError> {
+    if bytes.is_empty() {
+        return Err(ParseError::whole("empty file"));
+    }
+    let mesh = match format {
+        Format::Stl => stl::parse(bytes),
+        Format::Ply => ply::parse(bytes),
+        Format::Obj => obj::parse(bytes),
+        Format::Off => off::parse(bytes),
+        Format::Nastran => nastran::parse(bytes),
+    }?;
+    if mesh.triangles.is_empty() {
+        return Err(ParseError::whole(format!(
+            "no triangles in this {} file ({} vertices)",
+            format.name(),
+            mesh.positions.len()
+        )));
+    }
+    Ok(mesh)
 }
 
-/// Tells the format of `bytes` by content, falling back on the extension `ext`.
+impl Format {
+    /// The format's usual name, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Stl => "STL",
+            Format::Ply => "PLY",
+            Format::Obj => "OBJ",
+            Format::Off => "OFF",
+            Format::Nastran => "Nastran bulk data",
+        }
+    }
+}
+
+/// How far into a file content detection looks, in bytes.
+const SNIFF: usize = 64 * 1024;
+
+/// Tells the format of `bytes` by content, falling back on the extension `ext` (lower case,
+/// without the dot).
+///
+/// Decisive content first: the PLY magic line, the binary STL size rule
+/// (`84 + 50 n == len`), an ascii STL (`solid` then `facet`/`endsolid`), an OFF header. Then
+/// weaker content: a first statement of OBJ (`v`, `f`, `vn`, `o`, `g`, ...), or a line
+/// starting a Nastran card (GRID, CTRIA3, CQUAD4, BEGIN BULK, ...) in the first 64 KiB. The
+/// extension decides only what content does not (a truncated binary STL, a damaged header),
+/// so the reader then reports what is wrong; `.dat`, `.nas` and `.bdf` fall back on Nastran.
 pub fn detect_format(bytes: &[u8], ext: Option<&str>) -> Option<Format> {
     if bytes.is_empty() {
         return None;
+    }
+    let head = &bytes[..bytes.len().min(SNIFF)];
+    if head.starts_with(b"ply\n") || head.starts_with(b"ply\r\n") {
+        return Some(Format::Ply);
+    }
+    if stl::is_binary_by_size(bytes) || stl::looks_ascii(head) {
+        return Some(Format::Stl);
+    }
+    // The first statement that is not a comment.
+    let first_word = text::Lines::new(head)
+        .map(|(_, l)| text::strip_comment(l, b'#'))
+        .find(|l| !l.trim_ascii().is_empty())
+        .and_then(|l| l.split(|b| b.is_ascii_whitespace()).find(|w| !w.is_empty()))
+        .and_then(|w| std::str::from_utf8(w).ok());
+    if first_word.is_some_and(off::is_header) {
+        return Some(Format::Off);
+    }
+    if matches!(
+        first_word,
+        Some("v" | "vt" | "vn" | "f" | "o" | "g" | "s" | "mtllib" | "usemtl")
+    ) {
+        return Some(Format::Obj);
+    }
+    if text::Lines::new(head).any(|(_, l)| nastran::looks_like_card(l)) {
+        return Some(Format::Nastran);
     }
     match ext {
         Some("stl") => Some(Format::Stl),

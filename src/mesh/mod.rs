@@ -6,6 +6,7 @@
 
 pub mod adjacency;
 pub mod primitives;
+pub mod remesh;
 pub mod validate;
 pub mod weld;
 

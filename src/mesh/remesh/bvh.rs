@@ -262,7 +262,12 @@ mod tests {
             pts.push([x, 1.0, (x * 0.7).cos()]);
         }
         let tris: Vec<[usize; 3]> = (0..100)
-            .flat_map(|i| [[2 * i, 2 * i + 2, 2 * i + 1], [2 * i + 1, 2 * i + 2, 2 * i + 3]])
+            .flat_map(|i| {
+                [
+                    [2 * i, 2 * i + 2, 2 * i + 1],
+                    [2 * i + 1, 2 * i + 2, 2 * i + 3],
+                ]
+            })
             .collect();
         let bvh = Bvh::new((0..tris.len() as u32).collect(), |t| {
             let t = tris[t as usize];
@@ -274,7 +279,11 @@ mod tests {
         };
         for k in 0..300 {
             let f = k as f64;
-            let p = [(f * 0.37) % 11.0 - 0.5, (f * 0.61) % 1.6 - 0.3, (f * 0.23) % 2.4 - 1.2];
+            let p = [
+                (f * 0.37) % 11.0 - 0.5,
+                (f * 0.61) % 1.6 - 0.3,
+                (f * 0.23) % 2.4 - 1.2,
+            ];
             let (_, q) = bvh.nearest(p, close).unwrap();
             let brute = (0..tris.len() as u32)
                 .map(|t| {
@@ -290,9 +299,15 @@ mod tests {
     #[test]
     fn triangle_regions() {
         let (a, b, c) = ([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]);
-        assert_eq!(closest_on_triangle([0.5, 0.5, 3.0], a, b, c), [0.5, 0.5, 0.0]);
+        assert_eq!(
+            closest_on_triangle([0.5, 0.5, 3.0], a, b, c),
+            [0.5, 0.5, 0.0]
+        );
         assert_eq!(closest_on_triangle([-1.0, -1.0, 0.0], a, b, c), a);
-        assert_eq!(closest_on_triangle([1.0, -1.0, 1.0], a, b, c), [1.0, 0.0, 0.0]);
+        assert_eq!(
+            closest_on_triangle([1.0, -1.0, 1.0], a, b, c),
+            [1.0, 0.0, 0.0]
+        );
         let q = closest_on_triangle([2.0, 2.0, 0.0], a, b, c);
         assert!((q[0] - 1.0).abs() < 1e-15 && (q[1] - 1.0).abs() < 1e-15);
     }

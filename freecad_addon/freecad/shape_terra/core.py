@@ -1,0 +1,549 @@
+"""Document-level logic of the add-on, usable headless (``freecadcmd``) and from the GUI.
+
+The pipeline of one run:
+
+1. :func:`mesh_data_of` turns the selected object into a :class:`MeshData`: a Mesh feature's
+   own triangles, or a solid tessellated face by face with ``MeshPart.meshFromShape`` at a
+   maximum edge length (default 2 mm), so every triangle knows the CAD face it came from;
+2. :func:`region_of` turns a face selection into the vertex indices of the region of interest;
+3. :class:`Job` runs the library (``binding.py``) in a worker thread with progress and cancel;
+4. :func:`build_results` writes the result group into the document in one transaction.
+
+:func:`recognize` chains the four for scripts and tests.
+"""
+
+import json
+import re
+import threading
+
+import FreeCAD as App
+
+from . import binding
+
+#: Where the add-on's preferences live (the library path, the last parameters).
+PREF_PATH = "User parameter:BaseApp/Preferences/Mod/ShapeTerra"
+
+#: Default maximum edge length of the tessellation of solids, in mm.
+DEFAULT_MAX_LENGTH = 2.0
+
+#: Names of the keyword parameters that :func:`recognize` forwards to the library.
+PARAM_NAMES = ("eigenpairs", "t_min", "t_max", "t_step", "mu", "similarity", "edge_length", "refine", "seed")
+
+#: Colour of mesh triangles that belong to no feature.
+LEFTOVER_COLOR = (0.78, 0.78, 0.78)
+
+#: Distinct feature colours (RGB in [0, 1]); feature i gets PALETTE[i % len(PALETTE)].
+PALETTE = (
+    (0.90, 0.10, 0.10), (0.10, 0.45, 0.90), (0.15, 0.70, 0.20), (0.95, 0.60, 0.05),
+    (0.60, 0.20, 0.75), (0.05, 0.75, 0.75), (0.90, 0.30, 0.60), (0.55, 0.40, 0.15),
+    (0.45, 0.60, 0.05), (0.20, 0.20, 0.55), (0.95, 0.85, 0.15), (0.50, 0.05, 0.10),
+)
+
+
+class InputError(binding.ShapeTerraError):
+    """The object or selection cannot be analysed (no mesh, no solid, a bad face name...)."""
+
+
+def feature_color(index):
+    """The display colour of feature ``index``."""
+    return PALETTE[index % len(PALETTE)]
+
+
+def library_preference():
+    """The library path stored in the preferences ('' when unset)."""
+    return App.ParamGet(PREF_PATH).GetString("LibraryPath", "")
+
+
+def load_library():
+    """The library, looked up as binding.find_library describes (env, preference, bundled)."""
+    return binding.load(library_preference() or None)
+
+
+# -- geometry in ------------------------------------------------------------------------
+
+
+class MeshData:
+    """A triangle mesh as plain lists, plus where each triangle came from.
+
+    ``points``: list of (x, y, z) in document coordinates (mm); ``triangles``: list of
+    (a, b, c) zero-based indices; ``facet_faces``: for a tessellated solid, the zero-based index
+    of the CAD face of each triangle (``None`` for a Mesh feature).
+    """
+
+    def __init__(self, points, triangles, facet_faces=None):
+        self.points = points
+        self.triangles = triangles
+        self.facet_faces = facet_faces
+
+    def flat_xyz(self):
+        """x0, y0, z0, x1, ... as one list (what st_mesh_from_arrays takes)."""
+        return [c for p in self.points for c in p]
+
+    def flat_triangles(self):
+        """a0, b0, c0, a1, ... as one list."""
+        return [i for t in self.triangles for i in t]
+
+    def to_mesh(self):
+        """A FreeCAD ``Mesh.Mesh`` with exactly these points and triangles, in this order."""
+        import Mesh
+
+        return Mesh.Mesh(([App.Vector(*p) for p in self.points], [tuple(t) for t in self.triangles]))
+
+
+def is_mesh_object(obj):
+    """True for a Mesh feature (``Mesh::Feature`` and derived types)."""
+    return obj is not None and obj.isDerivedFrom("Mesh::Feature")
+
+
+def solid_shape_of(obj):
+    """The shape of a Part/PartDesign object when it holds at least one solid, else None."""
+    shape = getattr(obj, "Shape", None)
+    if shape is None or shape.isNull():
+        return None
+    try:
+        return shape if len(shape.Solids) > 0 else None
+    except Exception:
+        return None
+
+
+def is_supported(obj):
+    """True when the command can analyse ``obj``: a Mesh feature or an object with a solid."""
+    return is_mesh_object(obj) or solid_shape_of(obj) is not None
+
+
+def mesh_data_from_mesh(mesh):
+    """MeshData of a ``Mesh.Mesh`` (its own vertex order, placement applied)."""
+    pts, tris = mesh.Topology
+    return MeshData([(p.x, p.y, p.z) for p in pts], [tuple(t) for t in tris])
+
+
+def tessellate_steps(shape, max_length=DEFAULT_MAX_LENGTH):
+    """Tessellates ``shape`` one face at a time: a generator that yields (done, total) after
+    each face and returns the MeshData (``StopIteration.value``).
+
+    Each face is meshed by ``MeshPart.meshFromShape(Shape=face, MaxLength=max_length)``; the
+    face meshes are welded on exact coordinates (rounded to 1e-9 mm), which reproduces the
+    whole-shape tessellation because neighbouring faces share their edge discretisation.
+    Working face by face lets the GUI stay responsive and report progress, and tags every
+    triangle with its CAD face for region selections.
+    """
+    import MeshPart
+
+    if not (max_length > 0):
+        raise InputError("the maximum edge length must be positive (got %r)" % (max_length,))
+    faces = shape.Faces
+    if not faces:
+        raise InputError("the shape has no faces to tessellate")
+    index = {}
+    points = []
+    triangles = []
+    facet_faces = []
+    for fi, face in enumerate(faces):
+        fm = MeshPart.meshFromShape(Shape=face, MaxLength=float(max_length))
+        pts, tris = fm.Topology
+        ids = []
+        for p in pts:
+            key = (round(p.x, 9), round(p.y, 9), round(p.z, 9))
+            i = index.get(key)
+            if i is None:
+                i = index[key] = len(points)
+                points.append((p.x, p.y, p.z))
+            ids.append(i)
+        for a, b, c in tris:
+            t = (ids[a], ids[b], ids[c])
+            if len(set(t)) == 3:
+                triangles.append(t)
+                facet_faces.append(fi)
+        yield fi + 1, len(faces)
+    if not triangles:
+        raise InputError("the tessellation produced no triangles (is the maximum edge length too large?)")
+    return MeshData(points, triangles, facet_faces)
+
+
+def tessellate(shape, max_length=DEFAULT_MAX_LENGTH, progress=None, cancel=None):
+    """Runs :func:`tessellate_steps` to the end; ``progress(stage, fraction)`` is told after each
+    face and ``cancel`` (an Event) is checked between faces."""
+    gen = tessellate_steps(shape, max_length)
+    while True:
+        try:
+            done, total = next(gen)
+        except StopIteration as stop:
+            return stop.value
+        if progress is not None:
+            progress("tessellate", done / total)
+        if cancel is not None and cancel.is_set():
+            raise binding.CancelledError("cancelled during the tessellation")
+
+
+def mesh_data_of(obj, max_length=DEFAULT_MAX_LENGTH, progress=None, cancel=None):
+    """MeshData of a Mesh feature or of a solid (tessellated)."""
+    if is_mesh_object(obj):
+        return mesh_data_from_mesh(obj.Mesh)
+    shape = solid_shape_of(obj)
+    if shape is None:
+        raise InputError(
+            "%s is neither a Mesh feature nor a Part/PartDesign object holding a solid" % getattr(obj, "Label", obj)
+        )
+    return tessellate(shape, max_length, progress, cancel)
+
+
+_FACE_RE = re.compile(r"^Face(\d+)$")
+_FACET_RE = re.compile(r"^Facet(\d+)$")
+
+
+def region_of(data, subnames):
+    """Vertex indices (sorted) of the triangles named by a selection's sub-element names.
+
+    ``FaceN`` (1-based, as FreeCAD names CAD faces) selects the triangles tessellated from that
+    face; ``FacetN`` (0-based, as FreeCAD names mesh facets) selects one mesh triangle. Returns
+    ``None`` for an empty selection (analyse everything).
+    """
+    subnames = [s for s in (subnames or []) if s]
+    if not subnames:
+        return None
+    wanted_faces = set()
+    facets = set()
+    for s in subnames:
+        m = _FACE_RE.match(s)
+        if m:
+            if data.facet_faces is None:
+                raise InputError("%s names a CAD face, but the object is a mesh" % s)
+            n = int(m.group(1))
+            if n < 1 or n > (max(data.facet_faces) + 1 if data.facet_faces else 0):
+                raise InputError("%s does not exist on this shape" % s)
+            wanted_faces.add(n - 1)
+            continue
+        m = _FACET_RE.match(s)
+        if m:
+            n = int(m.group(1))
+            if n >= len(data.triangles):
+                raise InputError("%s does not exist: the mesh has %d facets" % (s, len(data.triangles)))
+            facets.add(n)
+            continue
+        raise InputError("cannot restrict the analysis to %r: select faces (FaceN) or facets (FacetN)" % s)
+    if wanted_faces:
+        facets.update(i for i, f in enumerate(data.facet_faces) if f in wanted_faces)
+    verts = set()
+    for i in facets:
+        verts.update(data.triangles[i])
+    return sorted(verts)
+
+
+# -- the run ----------------------------------------------------------------------------
+
+
+class Job:
+    """One library run in a worker thread.
+
+    The GUI polls :attr:`stage`, :attr:`fraction` and :meth:`done`; :meth:`cancel` makes the
+    library stop at its next progress call. After :meth:`done`, exactly one of :attr:`report`
+    and :attr:`error` is set (a cancelled run sets :attr:`error` to a CancelledError).
+    """
+
+    def __init__(self, data, params, library=None, progress=None, cancel=None):
+        self.data = data
+        self.params = params
+        self.library = library
+        self.stage = "starting"
+        self.fraction = 0.0
+        self.report = None
+        self.error = None
+        self._user_progress = progress
+        self._cancel = cancel if cancel is not None else threading.Event()
+        self._thread = None
+
+    def _progress(self, stage, fraction):
+        self.stage = stage
+        self.fraction = fraction
+        if self._user_progress is not None and self._user_progress(stage, fraction) is False:
+            self._cancel.set()
+        return not self._cancel.is_set()
+
+    def run(self):
+        """Runs in the calling thread (what the worker thread executes)."""
+        try:
+            lib = self.library or load_library()
+            self.report = lib.recognize_arrays(
+                self.data.flat_xyz(), self.data.flat_triangles(), self.params, self._progress, self._cancel
+            )
+        except Exception as e:  # every failure becomes a message, never a crash
+            self.error = e
+
+    def start(self):
+        """Starts the worker thread (daemon: a stuck library never blocks FreeCAD's exit)."""
+        self._thread = threading.Thread(target=self.run, name="shape-terra", daemon=True)
+        self._thread.start()
+
+    def cancel(self):
+        """Asks the library to stop."""
+        self._cancel.set()
+
+    @property
+    def cancelled(self):
+        """True once :meth:`cancel` was called."""
+        return self._cancel.is_set()
+
+    def done(self):
+        """True when the run has finished (or was never started)."""
+        return self._thread is None or not self._thread.is_alive()
+
+    def wait(self, timeout=None):
+        """Waits for the worker; True when it has finished."""
+        if self._thread is not None:
+            self._thread.join(timeout)
+        return self.done()
+
+
+def make_params(region=None, **params):
+    """binding.Params from keyword arguments, rejecting unknown names with a clear message."""
+    unknown = sorted(set(params) - set(PARAM_NAMES))
+    if unknown:
+        raise TypeError(
+            "unknown Shape Terra parameter(s) %s; known: %s" % (", ".join(unknown), ", ".join(PARAM_NAMES))
+        )
+    return binding.Params(region=region, **{k: v for k, v in params.items() if v is not None})
+
+
+# -- results out ------------------------------------------------------------------------
+
+
+def _vec(v):
+    return App.Vector(float(v[0]), float(v[1]), float(v[2]))
+
+
+def facet_colors(data, report):
+    """One colour per triangle: the colour of the feature holding all three of its corners (the
+    first such feature), else LEFTOVER_COLOR. Requiring all three keeps the host face's
+    triangles that merely touch a feature's rim grey."""
+    members = [set(f.get("vertices", [])) for f in report.get("features", [])]
+    owner = {}
+    for i, vs in enumerate(members):
+        for v in vs:
+            owner.setdefault(v, i)
+    colors = []
+    for a, b, c in data.triangles:
+        pick = None
+        for cand in {owner.get(a), owner.get(b), owner.get(c)}:
+            if cand is not None and a in members[cand] and b in members[cand] and c in members[cand]:
+                pick = cand if pick is None else min(pick, cand)
+        colors.append(feature_color(pick) if pick is not None else LEFTOVER_COLOR)
+    return colors
+
+
+def arrow_color(index):
+    """The colour of feature ``index``'s axis arrow: its colour, darkened to stand out on it."""
+    return tuple(0.45 * c for c in feature_color(index))
+
+
+def arrow_shape(feature, scale):
+    """The axis of a feature as a Part shape: a line along ``direction`` over the feature's
+    height (from base to tip for a protrusion, floor to opening for a pocket), continued a bit
+    past it, with a cone for the head and the profile outline when the report has one.
+    ``scale`` (mm) sizes the arrow when the height is tiny."""
+    import Part
+
+    d = _vec(feature["direction"])
+    if d.Length < 1e-12:
+        d = App.Vector(0, 0, 1)
+    d.normalize()
+    base = _vec(feature.get("base_point", feature.get("centroid", (0, 0, 0))))
+    h = float(feature.get("height", 0.0))
+    if feature.get("kind") == "pocket":
+        start = base - d * h
+        end = base
+    else:
+        start = base
+        end = base + d * h
+    length = max(h, 0.1 * scale)
+    tip = end + d * (0.6 * length)
+    parts = []
+    if (tip - start).Length > 1e-9:
+        parts.append(Part.makeLine(start, tip))
+    head = 0.25 * length
+    parts.append(Part.makeCone(0.4 * head, 0.0, head, tip, d))
+    outline = feature.get("cross_section", {}).get("outline") or []
+    if len(outline) >= 3:
+        pts = [_vec(p) for p in outline]
+        pts.append(pts[0])
+        try:
+            parts.append(Part.makePolygon(pts))
+        except Exception:
+            pass
+    return Part.makeCompound(parts)
+
+
+#: Columns of the feature table: header, function of (index, feature).
+TABLE_COLUMNS = (
+    ("Id", lambda i, f: f.get("id", i)),
+    ("Kind", lambda i, f: f.get("kind", "")),
+    ("Through", lambda i, f: "yes" if f.get("through") else "no"),
+    ("Direction X", lambda i, f: f["direction"][0]),
+    ("Direction Y", lambda i, f: f["direction"][1]),
+    ("Direction Z", lambda i, f: f["direction"][2]),
+    ("Height", lambda i, f: f.get("height", 0.0)),
+    ("Profile", lambda i, f: f.get("cross_section", {}).get("shape", "")),
+    ("Area", lambda i, f: f.get("cross_section", {}).get("area", 0.0)),
+    (
+        "Dimensions",
+        lambda i, f: ", ".join(
+            "%s=%.4g" % kv for kv in sorted(f.get("cross_section", {}).get("dimensions", {}).items())
+        ),
+    ),
+    ("Vertices", lambda i, f: len(f.get("vertices", []))),
+    ("Confidence", lambda i, f: f.get("confidence", 0.0)),
+)
+
+
+def _column(n):
+    s = ""
+    n += 1
+    while n:
+        n, r = divmod(n - 1, 26)
+        s = chr(65 + r) + s
+    return s
+
+
+def _cell_text(v):
+    if isinstance(v, float):
+        return "%.6g" % v
+    text = str(v)
+    # a leading quote keeps the spreadsheet from reading text as a formula or number
+    return text if isinstance(v, int) else "'" + text
+
+
+def _add(obj, type_, name, group, doc, value):
+    obj.addProperty(type_, name, group, doc)
+    setattr(obj, name, value)
+
+
+def build_results(doc, source, data, report, max_length=None, region=None):
+    """Writes the result of one run into ``doc`` inside one transaction and returns the group.
+
+    The group ("Shape Terra features") holds: the analysed mesh coloured per feature
+    (``FaceColors``, one colour per triangle), one ``Part::Feature`` per feature whose shape is
+    its axis arrow and whose properties carry the report (Kind, Through, Direction, Height,
+    BasePoint, Centroid, Profile, Area, Dimensions, Vertices, VertexCount, Confidence), and a
+    spreadsheet listing all features. Any error aborts the transaction, leaving the document
+    as it was.
+    """
+    features = report.get("features", [])
+    doc.openTransaction("Shape Terra: recognize features")
+    try:
+        group = doc.addObject("App::DocumentObjectGroup", "ShapeTerra")
+        group.Label = "Shape Terra features of %s" % source.Label
+        _add(group, "App::PropertyLink", "Source", "Shape Terra", "The analysed object", source)
+        _add(group, "App::PropertyInteger", "FeatureCount", "Shape Terra", "Number of features", len(features))
+        _add(group, "App::PropertyString", "Schema", "Shape Terra", "Schema of the report", report.get("schema", ""))
+        _add(group, "App::PropertyString", "ReportJson", "Shape Terra", "The whole report-v1 document", json.dumps(report))
+        if max_length is not None:
+            _add(group, "App::PropertyLength", "MaxLength", "Shape Terra", "Tessellation edge length", float(max_length))
+        _add(
+            group, "App::PropertyIntegerList", "Region", "Shape Terra",
+            "Vertices analysed (empty: all)", list(region or []),
+        )
+
+        mesh_obj = doc.addObject("Mesh::Feature", "ShapeTerraMesh")
+        mesh_obj.Label = "Analysed mesh of %s" % source.Label
+        mesh_obj.Mesh = data.to_mesh()
+        _add(
+            mesh_obj, "App::PropertyColorList", "FaceColors", "Shape Terra",
+            "Colour of each triangle: its feature's, grey for none", facet_colors(data, report),
+        )
+        group.addObject(mesh_obj)
+        _add(group, "App::PropertyLink", "AnalysedMesh", "Shape Terra", "The coloured mesh", mesh_obj)
+
+        bb = mesh_obj.Mesh.BoundBox
+        scale = bb.DiagonalLength if bb.isValid() else 1.0
+        feature_objs = []
+        for i, f in enumerate(features):
+            o = doc.addObject("Part::Feature", "Feature%03d" % i)
+            cs = f.get("cross_section", {})
+            o.Label = "%s %d (%s)" % (f.get("kind", "feature").capitalize(), i, cs.get("shape", "?"))
+            o.Shape = arrow_shape(f, scale)
+            g = "Feature"
+            _add(o, "App::PropertyInteger", "FeatureId", g, "Index in the report", int(f.get("id", i)))
+            _add(o, "App::PropertyString", "Kind", g, "protrusion or pocket", f.get("kind", ""))
+            _add(o, "App::PropertyBool", "Through", g, "Opens on both ends (direction up to sign)", bool(f.get("through")))
+            _add(o, "App::PropertyVector", "Direction", g, "Unit axis: host face's outward normal", _vec(f["direction"]))
+            _add(o, "App::PropertyLength", "Height", g, "Height or depth along Direction", float(f.get("height", 0.0)))
+            _add(o, "App::PropertyVector", "BasePoint", g, "Where the axis meets the host face", _vec(f.get("base_point", (0, 0, 0))))
+            _add(o, "App::PropertyVector", "Centroid", g, "Centroid of the feature's vertices", _vec(f.get("centroid", (0, 0, 0))))
+            _add(o, "App::PropertyString", "Profile", g, "Cross-section shape", cs.get("shape", ""))
+            _add(o, "App::PropertyArea", "Area", g, "Cross-section area", float(cs.get("area", 0.0)))
+            _add(
+                o, "App::PropertyMap", "Dimensions", g, "Cross-section measures (mm, deg)",
+                {k: "%.9g" % v for k, v in cs.get("dimensions", {}).items()},
+            )
+            _add(o, "App::PropertyIntegerList", "Vertices", g, "Indices of the analysed mesh's vertices", list(f.get("vertices", [])))
+            _add(o, "App::PropertyInteger", "VertexCount", g, "Number of vertices", len(f.get("vertices", [])))
+            _add(o, "App::PropertyFloat", "Confidence", g, "How sure the recognizer is, 0 to 1", float(f.get("confidence", 0.0)))
+            group.addObject(o)
+            feature_objs.append(o)
+
+        sheet = doc.addObject("Spreadsheet::Sheet", "ShapeTerraTable")
+        sheet.Label = "Shape Terra feature table"
+        for c, (head, _) in enumerate(TABLE_COLUMNS):
+            sheet.set("%s1" % _column(c), _cell_text(head))
+        for r, f in enumerate(features):
+            for c, (_, get) in enumerate(TABLE_COLUMNS):
+                sheet.set("%s%d" % (_column(c), r + 2), _cell_text(get(r, f)))
+        group.addObject(sheet)
+        _add(group, "App::PropertyLink", "Table", "Shape Terra", "The feature table", sheet)
+        # recompute only what was added: the user's other objects are none of our business
+        doc.recompute([group, mesh_obj, sheet] + feature_objs)
+        doc.commitTransaction()
+    except Exception:
+        doc.abortTransaction()
+        raise
+    if App.GuiUp:
+        style_results(group)
+    return group
+
+
+def style_results(group):
+    """View settings of a result group (GUI only): per-triangle colours on the mesh, feature
+    colours on the arrows, the source hidden so the coloured mesh shows."""
+    try:
+        mesh_obj = group.AnalysedMesh
+        vo = mesh_obj.ViewObject
+        vo.Coloring = True
+        for o in group.Group:
+            if o.isDerivedFrom("Part::Feature") and hasattr(o, "FeatureId"):
+                col = arrow_color(o.FeatureId)
+                o.ViewObject.LineColor = col
+                o.ViewObject.PointColor = col
+                o.ViewObject.ShapeColor = col
+                o.ViewObject.LineWidth = 3.0
+        src = group.Source
+        if src is not None and src.ViewObject is not None:
+            src.ViewObject.Visibility = False
+    except Exception as e:
+        App.Console.PrintWarning("Shape Terra: could not style the results: %s\n" % e)
+
+
+# -- the scripting entry ----------------------------------------------------------------
+
+
+def recognize(obj, faces=None, max_length=DEFAULT_MAX_LENGTH, progress=None, cancel=None, library=None, **params):
+    """Recognizes the features of ``obj`` (a Mesh feature or a Part/PartDesign solid) and
+    returns the result group, as the command does.
+
+    ``faces``: sub-element names restricting the analysis ("Face3" for solids, "Facet12" for
+    meshes); ``max_length``: tessellation edge length of solids in mm (default 2);
+    ``progress(stage, fraction)`` and ``cancel`` (a threading.Event) as in binding; the other
+    keywords are the library parameters (eigenpairs, similarity, t_min, t_max, t_step, mu,
+    edge_length, refine, seed). Raises binding.ShapeTerraError (or InputError) with a clear
+    message on failure, leaving the document unchanged.
+    """
+    if obj is None or getattr(obj, "Document", None) is None:
+        raise InputError("recognize needs a document object (got %r)" % (obj,))
+    data = mesh_data_of(obj, max_length, progress, cancel)
+    region = region_of(data, faces)
+    p = make_params(region=region, **params)
+    job = Job(data, p, library, progress, cancel)
+    job.run()
+    if job.error is not None:
+        raise job.error
+    return build_results(
+        obj.Document, obj, data, job.report, max_length if data.facet_faces is not None else None, region
+    )

@@ -1,0 +1,228 @@
+"""GUI test, run inside the real FreeCAD window (under Xvfb in CI):
+
+    SHAPE_TERRA_TEST_OUT=dir xvfb-run -a freecad .../tests/gui_test.py
+
+It activates the workbench, runs ShapeTerra_Recognize through its task panel on a fixture
+part, checks the result objects, saves a screenshot (dir/shape_terra_gui.png), then checks
+Cancel and an error, writes dir/gui_result.json and exits with 0 when everything passed.
+"""
+
+import json
+import os
+import time
+import traceback
+
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtCore, QtGui
+
+OUT = os.environ.get("SHAPE_TERRA_TEST_OUT") or os.getcwd()
+results = {"checks": [], "failures": []}
+
+
+def check(name, ok, detail=""):
+    results["checks"].append({"name": name, "ok": bool(ok), "detail": str(detail)})
+    if not ok:
+        results["failures"].append("%s: %s" % (name, detail))
+    App.Console.PrintMessage("GUI-TEST %s %s %s\n" % ("ok  " if ok else "FAIL", name, detail))
+
+
+class StallMeter:
+    """Longest gap between ticks of a 20 ms timer: how long the GUI was unresponsive."""
+
+    def __init__(self):
+        self.last = time.monotonic()
+        self.longest = 0.0
+        self.timer = QtCore.QTimer()
+        self.timer.timeout.connect(self.tick)
+        self.timer.start(20)
+
+    def tick(self):
+        now = time.monotonic()
+        self.longest = max(self.longest, now - self.last)
+        self.last = now
+
+    def reset(self):
+        self.last = time.monotonic()
+        self.longest = 0.0
+
+
+def pump(until, timeout):
+    """Runs the event loop until ``until()`` or ``timeout`` seconds; True when until() held."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        QtGui.QApplication.processEvents()
+        if until():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def open_panel(obj, subs=()):
+    from freecad.shape_terra import commands
+
+    Gui.Selection.clearSelection()
+    if subs:
+        for s in subs:
+            Gui.Selection.addSelection(obj.Document.Name, obj.Name, s)
+    else:
+        Gui.Selection.addSelection(obj.Document.Name, obj.Name)
+    commands.last_panel = None
+    Gui.runCommand("ShapeTerra_Recognize")
+    pump(lambda: commands.last_panel is not None, 5)
+    return commands.last_panel
+
+
+def run():
+    from freecad.shape_terra import commands, core, task_panel
+    from freecad.shape_terra.tests import util
+
+    Gui.activateWorkbench("ShapeTerraWorkbench")
+    pump(lambda: False, 0.5)
+    wb = Gui.activeWorkbench()
+    check("workbench active", wb.__class__.__name__ == "ShapeTerraWorkbench", wb.__class__.__name__)
+    check("command registered", "ShapeTerra_Recognize" in Gui.listCommands())
+    lib = core.load_library()
+    results["library"] = lib.path
+    check("the library installed next to the add-on is found", "/Mod/shape_terra/" in lib.path, lib.path)
+
+    doc = App.newDocument("ShapeTerraGui")
+    part = util.add_part(doc, util.boss_circle_solid(), "BossCircle")
+    Gui.SendMsgToActiveView("ViewFit")
+    Gui.Selection.clearSelection()
+    check("command inactive without selection", not commands.RecognizeCommand().IsActive())
+    Gui.Selection.addSelection(doc.Name, part.Name)
+    check("command active on a solid", commands.RecognizeCommand().IsActive())
+
+    # -- a full run through the task panel ---------------------------------------
+    meter = StallMeter()
+    panel = open_panel(part)
+    check("task panel open", panel is not None and Gui.Control.activeDialog())
+    pump(lambda: False, 0.3)
+    Gui.getMainWindow().grab().save(os.path.join(OUT, "shape_terra_panel.png"))
+    before = {o.Name for o in doc.Objects}
+    undo_before = doc.UndoCount
+    meter.reset()
+    t0 = time.monotonic()
+    panel.accept()
+    finished = pump(lambda: panel.state in (task_panel.DONE, task_panel.FAILED, task_panel.CANCELLED), 600)
+    elapsed = time.monotonic() - t0
+    results["run_seconds"] = round(elapsed, 3)
+    results["longest_gui_stall_seconds"] = round(meter.longest, 3)
+    check("run finished", finished and panel.state == task_panel.DONE, "%s %s" % (panel.state, panel.last_error))
+    # the longest stall is the Mefisto tessellation of the largest face (about 0.7 s here on an
+    # idle machine); 3 s leaves room for a loaded CI machine
+    check("GUI responsive during the run", meter.longest < 3.0, "longest stall %.3f s over %.1f s" % (meter.longest, elapsed))
+    pump(lambda: not Gui.Control.activeDialog(), 5)
+    check("dialog closed after the run", not Gui.Control.activeDialog())
+    group = panel.result_group
+    check("result group created", group is not None and group.Name in {o.Name for o in doc.Objects})
+    if group is not None:
+        report = json.loads(group.ReportJson)
+        results["features"] = len(report["features"])
+        feats = [o for o in group.Group if hasattr(o, "Kind")]
+        check("one object per feature", len(feats) == len(report["features"]), "%d objects" % len(feats))
+        check("analysed mesh coloured per triangle",
+              group.AnalysedMesh.ViewObject.Coloring and len(group.AnalysedMesh.FaceColors) == group.AnalysedMesh.Mesh.CountFacets)
+        check("table present", group.Table.get("B1") == "Kind")
+        check("one undo step", doc.UndoCount == undo_before + 1, "%d -> %d" % (undo_before, doc.UndoCount))
+        check("source hidden", not part.ViewObject.Visibility)
+
+    view = Gui.ActiveDocument.ActiveView
+    view.viewTrimetric()  # not isometric: the headlight would light three faces alike
+    view.fitAll()
+    pump(lambda: False, 0.5)
+    shot = os.path.join(OUT, "shape_terra_gui.png")
+    view.saveImage(shot, 1280, 900, "White")
+    check("screenshot saved", os.path.isfile(shot) and os.path.getsize(shot) > 10000, shot)
+    Gui.getMainWindow().grab().save(os.path.join(OUT, "shape_terra_gui_window.png"))
+
+    # -- a part with several features, through the scripting entry -----------------
+    try:
+        import freecad.shape_terra as st
+
+        combo_doc = App.newDocument("ShapeTerraCombo")
+        combo = util.add_mesh(combo_doc, util.fixture("combo/two_pockets_boss.uniform2.ply"), "TwoPocketsBoss")
+        g = st.recognize(combo)
+        truth = util.load_truth("combo/two_pockets_boss.uniform2.truth.json")
+        results["combo_features"] = [len(json.loads(g.ReportJson)["features"]), len(truth["features"])]
+        cview = Gui.getDocument(combo_doc.Name).ActiveView
+        cview.viewTrimetric()
+        cview.fitAll()
+        pump(lambda: False, 0.5)
+        cview.saveImage(os.path.join(OUT, "shape_terra_gui_combo.png"), 1280, 900, "White")
+        App.setActiveDocument(doc.Name)
+        Gui.setActiveDocument(doc.Name)
+        Gui.activeDocument().activeView()  # back to the first document's view
+    except Exception:
+        results["combo_error"] = traceback.format_exc()
+
+    # -- cancel -------------------------------------------------------------------
+    names = {o.Name for o in doc.Objects}
+    undo = doc.UndoCount
+    part.ViewObject.Visibility = True
+    panel = open_panel(part)
+    panel.max_length.setValue(1.0)  # more faces work: time to cancel in the middle
+    panel.accept()
+    pump(lambda: panel.state == task_panel.RUNNING or panel.progress.value() > 0, 30)
+    panel.cancel()
+    stopped = pump(lambda: panel.state in (task_panel.CANCELLED, task_panel.DONE, task_panel.FAILED), 10)
+    check("cancel stops the run within a second",
+          stopped and panel.state == task_panel.CANCELLED and panel.stopped_after is not None and panel.stopped_after < 1.0,
+          "state %s after %s s" % (panel.state, panel.stopped_after))
+    results["cancel_seconds"] = panel.stopped_after
+    check("a cancelled run leaves the document unchanged", {o.Name for o in doc.Objects} == names and doc.UndoCount == undo)
+    panel.reject()
+    pump(lambda: not Gui.Control.activeDialog(), 5)
+
+    # -- an error from the library --------------------------------------------------
+    mesh = util.add_mesh(doc, util.fixture("block_top/boss_circle.raw.ply"), "RawMesh")
+    # a region of a mesh: its facet selection (Mesh workbench selection tools)
+    pts, tris = mesh.Mesh.Topology
+    top = [i for i, t in enumerate(tris) if all(abs(pts[v].z - 30.0) < 1e-6 for v in t)]
+    mesh.ViewObject.addSelection(top)
+    panel = open_panel(mesh)
+    check("command active on a mesh", panel is not None)
+    check("the mesh's facet selection is the region", panel is not None and len(panel.subnames) == len(top) > 0,
+          "%d facets" % len(top))
+    panel.accept()
+    pump(lambda: panel.state in (task_panel.DONE, task_panel.FAILED, task_panel.CANCELLED), 120)
+    want = sorted({v for i in top for v in tris[i]})
+    check("a region run on a mesh", panel.state == task_panel.DONE and list(panel.result_group.Region) == want,
+          "%s, region %s" % (panel.state, panel.result_group and len(panel.result_group.Region)))
+    pump(lambda: not Gui.Control.activeDialog(), 5)
+    mesh.ViewObject.clearSelection()
+    mesh.ViewObject.Visibility = True
+
+    names = {o.Name for o in doc.Objects}
+    panel = open_panel(mesh)
+    panel.t_min.setValue(2.0)
+    panel.t_max.setValue(1.0)
+    panel.accept()
+    pump(lambda: panel.state in (task_panel.DONE, task_panel.FAILED, task_panel.CANCELLED), 60)
+    check("a library error is shown in the panel",
+          panel.state == task_panel.FAILED and "t_min" in panel.status.text(), panel.status.text())
+    check("a failed run leaves the document unchanged", {o.Name for o in doc.Objects} == names)
+    # close it as a user does: the task view's Cancel button
+    boxes = [b for b in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox)
+             if b.isVisible() and b.button(QtGui.QDialogButtonBox.Cancel) is not None]
+    check("task view Cancel button found", len(boxes) == 1, len(boxes))
+    if boxes:
+        boxes[0].button(QtGui.QDialogButtonBox.Cancel).click()
+    check("the Cancel button closes the dialog", pump(lambda: not Gui.Control.activeDialog(), 5))
+
+
+def main():
+    code = 1
+    try:
+        run()
+        code = 0 if not results["failures"] else 1
+    except Exception:
+        results["failures"].append(traceback.format_exc())
+        App.Console.PrintError(traceback.format_exc())
+    with open(os.path.join(OUT, "gui_result.json"), "w") as fh:
+        json.dump(results, fh, indent=1)
+    os._exit(code)
+
+
+QtCore.QTimer.singleShot(500, main)

@@ -1,0 +1,180 @@
+//! What every subcommand shares: the error type, output destinations, the guard against
+//! overwriting the input, and the mesh preparation that the numerical stages need.
+
+use shape_terra::Mesh;
+use shape_terra::io::ReadError;
+use shape_terra::mesh::MeshError;
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Why a command failed. Every variant's message is one line that names the file concerned.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The mesh could not be read; the message names the file and the line or byte.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// The mesh was read but cannot be analysed.
+    #[error("{}: invalid mesh: {source}", path.display())]
+    InvalidMesh {
+        /// The mesh file.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: MeshError,
+    },
+    /// A numerical stage failed on this mesh.
+    #[error("{}: {stage}: {message}", path.display())]
+    Stage {
+        /// The mesh file.
+        path: PathBuf,
+        /// The stage ("laplacian", "eigen", "heat", ...).
+        stage: &'static str,
+        /// What the stage reported.
+        message: String,
+    },
+    /// A command-line value is out of range.
+    #[error("invalid parameter: {0}")]
+    Params(String),
+    /// The region file could not be read or holds something other than vertex indices.
+    #[error("{}: {message}", path.display())]
+    Region {
+        /// The region file.
+        path: PathBuf,
+        /// What is wrong, with the line.
+        message: String,
+    },
+    /// An output path names the input mesh.
+    #[error("{}: refusing to overwrite the input mesh; choose another output file", path.display())]
+    Overwrite {
+        /// The output path given.
+        path: PathBuf,
+    },
+    /// An output could not be written.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        /// The output path (`-` for standard output).
+        path: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
+}
+
+impl CliError {
+    /// A failure of `stage` on the mesh in `path`.
+    pub fn stage(path: &Path, stage: &'static str, message: impl ToString) -> Self {
+        CliError::Stage {
+            path: path.to_path_buf(),
+            stage,
+            message: message.to_string(),
+        }
+    }
+}
+
+/// Whether `path` means standard output.
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// Refuses an output path that names the input file (same canonical path, or on Unix the same
+/// device and inode, which also catches hard links). An output that does not exist yet is
+/// compared through its canonical parent directory.
+pub fn refuse_overwrite(input: &Path, output: &Path) -> Result<(), CliError> {
+    if is_stdout(output) {
+        return Ok(());
+    }
+    let Ok(input_canon) = input.canonicalize() else {
+        return Ok(()); // the reader reports an unreadable input
+    };
+    let output_canon = match output.canonicalize() {
+        Ok(p) => Some(p),
+        Err(_) => {
+            let parent = match output.parent() {
+                Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+                _ => PathBuf::from("."),
+            };
+            match (parent.canonicalize(), output.file_name()) {
+                (Ok(p), Some(name)) => Some(p.join(name)),
+                _ => None,
+            }
+        }
+    };
+    if output_canon.as_deref() == Some(input_canon.as_path()) || same_inode(input, output) {
+        return Err(CliError::Overwrite {
+            path: output.to_path_buf(),
+        });
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn same_inode(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_inode(_: &Path, _: &Path) -> bool {
+    false
+}
+
+/// Writes what `body` produces to `path` (or standard output for `-`), buffered, and maps any
+/// failure to [`CliError::Write`]. A closed standard output (a pipe into `head`) is not an
+/// error.
+pub fn write_output(
+    path: &Path,
+    body: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), CliError> {
+    let result = if is_stdout(path) {
+        let stdout = io::stdout();
+        let mut w = BufWriter::new(stdout.lock());
+        body(&mut w).and_then(|_| w.flush())
+    } else {
+        File::create(path).and_then(|f| {
+            let mut w = BufWriter::new(f);
+            body(&mut w)?;
+            w.flush()
+        })
+    };
+    match result {
+        Err(e) if is_stdout(path) && e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
+        Err(source) => Err(CliError::Write {
+            path: path.to_path_buf(),
+            source,
+        }),
+        Ok(()) => Ok(()),
+    }
+}
+
+/// Prints `text` on standard output, ignoring a closed pipe.
+pub fn print_stdout(text: &str) -> Result<(), CliError> {
+    write_output(Path::new("-"), |w| w.write_all(text.as_bytes()))
+}
+
+/// A mesh ready for the operator: degenerate and duplicate triangles dropped and unused
+/// vertices removed, with the way back to the input's own vertex numbering.
+pub struct Prepared {
+    /// The mesh that the operator is built on.
+    pub mesh: Mesh,
+    /// For each vertex of [`Self::mesh`], its index in the input.
+    pub input_index: Vec<u32>,
+}
+
+/// Validates the input (refusing what cannot be analysed) and prepares it for the operator.
+pub fn prepare(path: &Path, mesh: &Mesh) -> Result<Prepared, CliError> {
+    shape_terra::mesh::validate(mesh).map_err(|source| CliError::InvalidMesh {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let clean = shape_terra::mesh::validate::cleaned(mesh);
+    let keep = vec![true; clean.n_vertices()];
+    let (mesh, input_index) = clean.submesh(&keep);
+    Ok(Prepared { mesh, input_index })
+}
+
+/// Reads the mesh in `path` (any supported format).
+pub fn read(path: &Path) -> Result<Mesh, CliError> {
+    Ok(shape_terra::read_mesh(path)?)
+}

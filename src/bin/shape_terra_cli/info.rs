@@ -1,0 +1,166 @@
+//! `shape-terra info`: what a mesh is made of and what is wrong with it.
+
+use crate::common::{CliError, is_stdout, print_stdout, read, refuse_overwrite, write_output};
+use shape_terra::mesh::{Adjacency, Validation, norm, sub, validate};
+use std::path::PathBuf;
+
+/// Arguments of `info`.
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    /// The mesh (STL, PLY, OBJ, OFF or Nastran bulk data).
+    pub mesh: PathBuf,
+    /// Also write the findings as JSON to this file (`-` for standard output, which then holds
+    /// only the JSON).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// Edge-length statistics over the unique edges, in mesh units.
+#[derive(Debug, serde::Serialize)]
+struct EdgeStats {
+    count: usize,
+    min: f64,
+    median: f64,
+    mean: f64,
+    max: f64,
+}
+
+fn edge_stats(mesh: &shape_terra::Mesh) -> EdgeStats {
+    let adj = Adjacency::new(mesh);
+    let mut l: Vec<f64> = adj
+        .edges
+        .iter()
+        .map(|e| {
+            norm(sub(
+                mesh.positions[e[0] as usize],
+                mesh.positions[e[1] as usize],
+            ))
+        })
+        .collect();
+    l.sort_unstable_by(f64::total_cmp);
+    let n = l.len();
+    let median = match n {
+        0 => 0.0,
+        _ if n % 2 == 1 => l[n / 2],
+        _ => 0.5 * (l[n / 2 - 1] + l[n / 2]),
+    };
+    EdgeStats {
+        count: n,
+        min: l.first().copied().unwrap_or(0.0),
+        median,
+        mean: if n > 0 {
+            l.iter().sum::<f64>() / n as f64
+        } else {
+            0.0
+        },
+        max: l.last().copied().unwrap_or(0.0),
+    }
+}
+
+/// The `info` document.
+#[derive(Debug, serde::Serialize)]
+struct Info {
+    path: String,
+    #[serde(flatten)]
+    validation: Validation,
+    area: f64,
+    bbox: serde_json::Value,
+    edge_length: EdgeStats,
+    warnings: Vec<String>,
+}
+
+/// Runs `info`.
+pub fn run(args: &InfoArgs) -> Result<(), CliError> {
+    if let Some(out) = &args.json {
+        refuse_overwrite(&args.mesh, out)?;
+    }
+    let mesh = read(&args.mesh)?;
+    let validation = validate(&mesh).map_err(|source| CliError::InvalidMesh {
+        path: args.mesh.clone(),
+        source,
+    })?;
+    let bbox = mesh.bbox().ok_or_else(|| CliError::InvalidMesh {
+        path: args.mesh.clone(),
+        source: shape_terra::mesh::MeshError::Empty,
+    })?;
+    let info = Info {
+        path: args.mesh.display().to_string(),
+        warnings: validation.warnings(),
+        validation,
+        area: mesh.area(),
+        bbox: serde_json::json!({
+            "min": bbox.min, "max": bbox.max, "diagonal": bbox.diagonal(),
+        }),
+        edge_length: edge_stats(&mesh),
+    };
+    let json_to_stdout = args.json.as_deref().is_some_and(is_stdout);
+    if !json_to_stdout {
+        print_stdout(&text(&info, bbox))?;
+    }
+    if let Some(out) = &args.json {
+        let body = serde_json::to_string_pretty(&info).unwrap_or_default();
+        write_output(out, |w| writeln!(w, "{body}"))?;
+    }
+    Ok(())
+}
+
+fn text(info: &Info, bbox: shape_terra::mesh::Aabb) -> String {
+    let v = &info.validation;
+    let e = &info.edge_length;
+    let p = |a: [f64; 3]| format!("({}, {}, {})", g(a[0]), g(a[1]), g(a[2]));
+    let mut s = String::new();
+    let mut line = |k: &str, val: String| s.push_str(&format!("{k:<20}{val}\n"));
+    line("file", info.path.clone());
+    line("vertices", v.vertices.to_string());
+    line("faces", v.faces.to_string());
+    line("components", v.components.to_string());
+    line("area", g(info.area));
+    line(
+        "bounding box",
+        format!(
+            "{} to {}, diagonal {}",
+            p(bbox.min),
+            p(bbox.max),
+            g(bbox.diagonal())
+        ),
+    );
+    line(
+        "edge length",
+        format!(
+            "min {}, median {}, mean {}, max {} ({} edges)",
+            g(e.min),
+            g(e.median),
+            g(e.mean),
+            g(e.max),
+            e.count
+        ),
+    );
+    line("boundary edges", v.boundary_edges.to_string());
+    line("non-manifold edges", v.non_manifold_edges.to_string());
+    line("degenerate faces", v.degenerate_faces.to_string());
+    line("duplicate faces", v.duplicate_faces.to_string());
+    line("unused vertices", v.unused_vertices.to_string());
+    if info.warnings.is_empty() {
+        s.push_str("findings            none: a clean closed manifold\n");
+    } else {
+        s.push_str("findings\n");
+        for w in &info.warnings {
+            s.push_str(&format!("  - {w}\n"));
+        }
+    }
+    s
+}
+
+/// A number in at most 6 significant digits, without trailing zeros.
+fn g(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (5 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}

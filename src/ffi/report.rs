@@ -1,0 +1,369 @@
+//! `st_report`: the report as report-v1 JSON and through typed accessors, so a host needs no
+//! JSON parser.
+
+use super::{Failure, ffi_guard, st_status};
+use crate::report::{Feature, Report};
+use std::ffi::{CString, c_char};
+
+/// A recognition's report. Opaque to C; everything it hands out (JSON text, arrays, strings)
+/// is owned by it and valid until [`st_report_free`].
+///
+/// Thread safety: immutable; may be read by several threads at once.
+pub struct st_report {
+    pub(crate) report: Report,
+    json: CString,
+    labels: Vec<i32>,
+    kind_names: Vec<CString>,
+    shape_names: Vec<CString>,
+}
+
+/// Kind of a feature. Later versions may report kinds this header does not know: they come
+/// as `ST_FEATURE_OTHER`, with their name from [`st_report_feature_kind_name`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_feature_kind {
+    /// Material added on a host face: boss, pad, rib.
+    ST_FEATURE_PROTRUSION = 0,
+    /// Material removed: pocket, blind or through hole, slot.
+    ST_FEATURE_POCKET = 1,
+    /// A kind added after this header.
+    ST_FEATURE_OTHER = 2,
+}
+
+fn c_text(s: &str) -> CString {
+    CString::new(s.replace('\0', " ")).unwrap_or_default()
+}
+
+impl st_report {
+    pub(crate) fn new(report: Report) -> Result<Self, Failure> {
+        let n = report.input.vertices;
+        let mut labels = vec![-1i32; n];
+        for f in &report.features {
+            let id = i32::try_from(f.id).map_err(|_| {
+                Failure::new(st_status::ST_ERR_INTERNAL, "feature id exceeds int32")
+            })?;
+            for &v in &f.vertices {
+                // A vertex on two features keeps the first (lowest id).
+                if let Some(l) = labels.get_mut(v as usize) {
+                    if *l < 0 {
+                        *l = id;
+                    }
+                }
+            }
+        }
+        let json = CString::new(report.to_json()).map_err(|_| {
+            // serde_json escapes every control character, so this cannot happen.
+            Failure::new(st_status::ST_ERR_INTERNAL, "report JSON holds a NUL byte")
+        })?;
+        Ok(Self {
+            kind_names: report
+                .features
+                .iter()
+                .map(|f| c_text(f.kind.as_str()))
+                .collect(),
+            shape_names: report
+                .features
+                .iter()
+                .map(|f| c_text(&f.cross_section.shape))
+                .collect(),
+            report,
+            json,
+            labels,
+        })
+    }
+
+    fn feature(&self, name: &str, i: usize) -> Result<&Feature, Failure> {
+        self.report.features.get(i).ok_or_else(|| {
+            Failure::invalid(format!(
+                "{name}: feature {i} does not exist (the report has {} features)",
+                self.report.features.len()
+            ))
+        })
+    }
+}
+
+/// The report as report-v1 JSON (UTF-8, NUL-terminated), owned by the report; NULL for a NULL
+/// report.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_json(report: *const st_report) -> *const c_char {
+    ffi_guard!("st_report_json", [report], {
+        Ok(unsafe { &*report }.json.as_ptr())
+    })
+}
+
+/// Frees a report and everything it handed out; NULL is allowed and does nothing.
+///
+/// # Safety
+/// `report` is NULL or a pointer from `st_recognize` not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_free(report: *mut st_report) {
+    ffi_guard!("st_report_free", [], {
+        if !report.is_null() {
+            drop(unsafe { Box::from_raw(report) });
+        }
+        Ok(())
+    })
+}
+
+/// Number of recognized features (0 for a NULL report, with a last error).
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_count(report: *const st_report) -> usize {
+    ffi_guard!("st_report_feature_count", [report], {
+        Ok(unsafe { &*report }.report.features.len())
+    })
+}
+
+/// Number of vertices of the analysed input mesh: the length of [`st_report_labels`].
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_input_vertex_count(report: *const st_report) -> usize {
+    ffi_guard!("st_report_input_vertex_count", [report], {
+        Ok(unsafe { &*report }.labels.len())
+    })
+}
+
+/// One int32 per input vertex: the id of the feature it lies on (the lowest, should two
+/// features share it), or -1 for a leftover vertex. Writes the array (owned by the report) to
+/// `*labels` and its length to `*n`.
+///
+/// # Safety
+/// `report` is NULL or a live report; `labels` and `n` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_labels(
+    report: *const st_report,
+    labels: *mut *const i32,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_labels", [report, labels, n], {
+        let r = unsafe { &*report };
+        unsafe {
+            *labels = r.labels.as_ptr();
+            *n = r.labels.len();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Kind of feature `i` (0-based, below [`st_report_feature_count`]).
+///
+/// # Safety
+/// `report` is NULL or a live report; `kind` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_kind(
+    report: *const st_report,
+    i: usize,
+    kind: *mut st_feature_kind,
+) -> st_status {
+    ffi_guard!("st_report_feature_kind", [report, kind], {
+        let f = unsafe { &*report }.feature("st_report_feature_kind", i)?;
+        let k = match f.kind.as_str() {
+            "protrusion" => st_feature_kind::ST_FEATURE_PROTRUSION,
+            "pocket" => st_feature_kind::ST_FEATURE_POCKET,
+            _ => st_feature_kind::ST_FEATURE_OTHER,
+        };
+        unsafe { *kind = k };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The report's name of feature `i`'s kind ("protrusion", "pocket", ...), owned by the report;
+/// NULL when `i` is out of range.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_kind_name(
+    report: *const st_report,
+    i: usize,
+) -> *const c_char {
+    ffi_guard!("st_report_feature_kind_name", [report], {
+        let r = unsafe { &*report };
+        r.feature("st_report_feature_kind_name", i)?;
+        Ok(r.kind_names[i].as_ptr())
+    })
+}
+
+/// Whether feature `i` opens on both ends (a through hole; its direction is then defined up to
+/// sign only).
+///
+/// # Safety
+/// `report` is NULL or a live report; `through` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_through(
+    report: *const st_report,
+    i: usize,
+    through: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_feature_through", [report, through], {
+        let f = unsafe { &*report }.feature("st_report_feature_through", i)?;
+        unsafe { *through = f.through };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Unit direction of feature `i` (the host face's outward normal: base to tip, floor to
+/// opening), written to `direction[0..3]`.
+///
+/// # Safety
+/// `report` is NULL or a live report; `direction` is NULL or valid for writing 3 doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_direction(
+    report: *const st_report,
+    i: usize,
+    direction: *mut f64,
+) -> st_status {
+    ffi_guard!("st_report_feature_direction", [report, direction], {
+        let f = unsafe { &*report }.feature("st_report_feature_direction", i)?;
+        unsafe { std::ptr::copy_nonoverlapping(f.direction.as_ptr(), direction, 3) };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Height (protrusion) or depth (pocket) of feature `i` along its direction, in mesh units.
+///
+/// # Safety
+/// `report` is NULL or a live report; `height` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_height(
+    report: *const st_report,
+    i: usize,
+    height: *mut f64,
+) -> st_status {
+    ffi_guard!("st_report_feature_height", [report, height], {
+        let f = unsafe { &*report }.feature("st_report_feature_height", i)?;
+        unsafe { *height = f.height };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Centroid of feature `i`'s vertices, in mesh coordinates, written to `centroid[0..3]`.
+///
+/// # Safety
+/// `report` is NULL or a live report; `centroid` is NULL or valid for writing 3 doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_centroid(
+    report: *const st_report,
+    i: usize,
+    centroid: *mut f64,
+) -> st_status {
+    ffi_guard!("st_report_feature_centroid", [report, centroid], {
+        let f = unsafe { &*report }.feature("st_report_feature_centroid", i)?;
+        unsafe { std::ptr::copy_nonoverlapping(f.centroid.as_ptr(), centroid, 3) };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Where feature `i`'s axis meets its host face, written to `point[0..3]`.
+///
+/// # Safety
+/// `report` is NULL or a live report; `point` is NULL or valid for writing 3 doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_base_point(
+    report: *const st_report,
+    i: usize,
+    point: *mut f64,
+) -> st_status {
+    ffi_guard!("st_report_feature_base_point", [report, point], {
+        let f = unsafe { &*report }.feature("st_report_feature_base_point", i)?;
+        unsafe { std::ptr::copy_nonoverlapping(f.base_point.as_ptr(), point, 3) };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The recognizer's confidence in feature `i`, in [0, 1].
+///
+/// # Safety
+/// `report` is NULL or a live report; `confidence` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_confidence(
+    report: *const st_report,
+    i: usize,
+    confidence: *mut f64,
+) -> st_status {
+    ffi_guard!("st_report_feature_confidence", [report, confidence], {
+        let f = unsafe { &*report }.feature("st_report_feature_confidence", i)?;
+        unsafe { *confidence = f.confidence };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Shape of feature `i`'s cross-section ("circle", "rectangle", "hexagon", "slot", "polygon",
+/// "L" or "other"), owned by the report; NULL when `i` is out of range.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_shape(
+    report: *const st_report,
+    i: usize,
+) -> *const c_char {
+    ffi_guard!("st_report_feature_shape", [report], {
+        let r = unsafe { &*report };
+        r.feature("st_report_feature_shape", i)?;
+        Ok(r.shape_names[i].as_ptr())
+    })
+}
+
+/// Area of feature `i`'s cross-section, in squared mesh units.
+///
+/// # Safety
+/// `report` is NULL or a live report; `area` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_area(
+    report: *const st_report,
+    i: usize,
+    area: *mut f64,
+) -> st_status {
+    ffi_guard!("st_report_feature_area", [report, area], {
+        let f = unsafe { &*report }.feature("st_report_feature_area", i)?;
+        unsafe { *area = f.cross_section.area };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Number of input vertices on feature `i`'s surface.
+///
+/// # Safety
+/// `report` is NULL or a live report; `n` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_vertex_count(
+    report: *const st_report,
+    i: usize,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_feature_vertex_count", [report, n], {
+        let f = unsafe { &*report }.feature("st_report_feature_vertex_count", i)?;
+        unsafe { *n = f.vertices.len() };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The input vertices on feature `i`'s surface, ascending: writes the array (owned by the
+/// report) to `*vertices` and its length to `*n`.
+///
+/// # Safety
+/// `report` is NULL or a live report; `vertices` and `n` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_vertices(
+    report: *const st_report,
+    i: usize,
+    vertices: *mut *const u32,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_feature_vertices", [report, vertices, n], {
+        let f = unsafe { &*report }.feature("st_report_feature_vertices", i)?;
+        unsafe {
+            *vertices = f.vertices.as_ptr();
+            *n = f.vertices.len();
+        }
+        Ok(st_status::ST_OK)
+    })
+}

@@ -1,0 +1,382 @@
+//! Mesh readers: every format and variant gives the same box; every malformed file gives its
+//! own error, at the right line or byte. The files are written by scripts/make_malformed.py.
+
+use shape_terra::Mesh;
+use shape_terra::io::{
+    Format, Location, ReadError, ReadOptions, detect_format, parse_as, parse_mesh, read_mesh,
+    read_mesh_with,
+};
+use shape_terra::mesh::validate;
+use std::path::PathBuf;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+fn malformed_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/malformed")
+        .join(name)
+}
+
+/// The box of scripts/make_malformed.py: corners in order of first appearance in the fanned
+/// triangle list, and that list.
+fn the_box() -> Mesh {
+    let positions = vec![
+        [-1.25, 0.5, 3.0],
+        [-1.25, 1.0, 3.0],
+        [1.25, 1.0, 3.0],
+        [1.25, 0.5, 3.0],
+        [-1.25, 0.5, 6.0],
+        [1.25, 0.5, 6.0],
+        [1.25, 1.0, 6.0],
+        [-1.25, 1.0, 6.0],
+    ];
+    let quads = [
+        [0, 1, 2, 3],
+        [4, 5, 6, 7],
+        [0, 3, 5, 4],
+        [2, 1, 7, 6],
+        [3, 2, 6, 5],
+        [0, 4, 7, 1],
+    ];
+    let triangles = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .collect();
+    Mesh::new(positions, triangles)
+}
+
+const VALID: &[&str] = &[
+    "box_ascii.stl",
+    "box_binary.stl",
+    "box_binary_solid_header.stl",
+    "box_crlf.stl",
+    "box_ascii.ply",
+    "box_le.ply",
+    "box_be.ply",
+    "box_le_ushort.ply",
+    "box_le_empty_element_huge_count.ply",
+    "box.obj",
+    "box.off",
+    "box_coff.off",
+    "box_noff.off",
+    "box_small.dat",
+    "box_large.nas",
+    "box_free.bdf",
+    "box_tabs_elements_first.dat",
+    "box_obj_named.stl",
+    "box_ply_named.obj",
+    "box_stl_binary_named.dat",
+    "box_off_no_extension",
+    "box_nastran.txt",
+];
+
+#[test]
+fn every_format_and_variant_gives_the_same_box() {
+    let expected = the_box();
+    for name in VALID {
+        let mesh = read_mesh(&data(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(mesh, expected, "{name}");
+    }
+}
+
+#[test]
+fn the_box_is_closed_outward_and_has_the_right_area_and_volume() {
+    // Geometry known from its construction: 2.5 x 0.5 x 3.
+    let mesh = read_mesh(&data("box_small.dat")).unwrap();
+    let v = validate(&mesh).unwrap();
+    assert_eq!((v.vertices, v.faces, v.components), (8, 12, 1));
+    assert_eq!((v.boundary_edges, v.non_manifold_edges), (0, 0));
+    assert!((mesh.area() - 2.0 * (2.5 * 0.5 + 2.5 * 3.0 + 0.5 * 3.0)).abs() < 1e-12);
+    assert!((mesh.signed_volume() - 2.5 * 0.5 * 3.0).abs() < 1e-12);
+}
+
+#[test]
+fn content_decides_where_the_extension_lies_or_is_missing() {
+    let cases = [
+        ("box_obj_named.stl", Some("stl"), Format::Obj),
+        ("box_ply_named.obj", Some("obj"), Format::Ply),
+        ("box_stl_binary_named.dat", Some("dat"), Format::Stl),
+        ("box_off_no_extension", None, Format::Off),
+        ("box_nastran.txt", Some("txt"), Format::Nastran),
+        ("box_binary_solid_header.stl", None, Format::Stl),
+        ("box_ascii.stl", None, Format::Stl),
+        ("box.obj", None, Format::Obj),
+        ("box_large.nas", None, Format::Nastran),
+        ("box_free.bdf", Some("dat"), Format::Nastran),
+    ];
+    for (name, ext, format) in cases {
+        let bytes = std::fs::read(data(name)).unwrap();
+        assert_eq!(detect_format(&bytes, ext), Some(format), "{name}");
+    }
+}
+
+/// Our STL reader against stl_io on the same files: same triangles, corner by corner.
+#[test]
+fn stl_matches_stl_io() {
+    for name in ["box_ascii.stl", "box_binary.stl"] {
+        let bytes = std::fs::read(data(name)).unwrap();
+        let ours = parse_as(&bytes, Format::Stl).unwrap();
+        let theirs = stl_io::read_stl(&mut std::io::Cursor::new(&bytes)).unwrap();
+        assert_eq!(theirs.faces.len(), ours.n_faces(), "{name}");
+        for (f, face) in theirs.faces.iter().enumerate() {
+            for k in 0..3 {
+                let p = theirs.vertices[face.vertices[k]];
+                let q = ours.positions[ours.triangles[f][k] as usize];
+                for c in 0..3 {
+                    assert_eq!(p[c] as f64, q[c], "{name} face {f}");
+                }
+            }
+        }
+    }
+}
+
+/// Our PLY reader against ply-rs on the same files: same vertices and faces.
+#[test]
+fn ply_matches_ply_rs() {
+    use ply_rs::parser::Parser;
+    use ply_rs::ply::{DefaultElement, Property};
+    for name in ["box_ascii.ply", "box_le.ply", "box_be.ply"] {
+        let bytes = std::fs::read(data(name)).unwrap();
+        let ours = parse_as(&bytes, Format::Ply).unwrap();
+        let ply = Parser::<DefaultElement>::new()
+            .read_ply(&mut std::io::Cursor::new(&bytes))
+            .unwrap();
+        let real = |p: &Property| match p {
+            Property::Float(v) => *v as f64,
+            Property::Double(v) => *v,
+            other => panic!("{other:?}"),
+        };
+        let vertices = &ply.payload["vertex"];
+        assert_eq!(vertices.len(), ours.n_vertices(), "{name}");
+        for (v, e) in vertices.iter().enumerate() {
+            let p = [real(&e["x"]), real(&e["y"]), real(&e["z"])];
+            assert_eq!(p, ours.positions[v], "{name} vertex {v}");
+        }
+        let mut fanned = Vec::new();
+        for e in &ply.payload["face"] {
+            let idx: Vec<u32> = match &e["vertex_indices"] {
+                Property::ListInt(l) => l.iter().map(|&i| i as u32).collect(),
+                Property::ListUInt(l) => l.clone(),
+                other => panic!("{other:?}"),
+            };
+            for k in 1..idx.len() - 1 {
+                fanned.push([idx[0], idx[k], idx[k + 1]]);
+            }
+        }
+        assert_eq!(fanned, ours.triangles, "{name}");
+    }
+}
+
+#[test]
+fn nastran_implicit_exponents_in_small_field() {
+    // box_small.dat spells every coordinate with an implicit exponent ("5.-1", "1.25+0").
+    let text = std::fs::read_to_string(data("box_small.dat")).unwrap();
+    assert!(text.contains("5.-1") && text.contains("-1.25+0"));
+    let mesh = read_mesh(&data("box_small.dat")).unwrap();
+    assert_eq!(mesh.positions[0], [-1.25, 0.5, 3.0]);
+    // And a hand-written card: 7.0-3 is 7.0e-3, 1.+2 is 100, -2.5-1 is -0.25.
+    let one = b"GRID,1,,7.0-3,1.+2,-2.5-1\nGRID,2,,1.,0.,0.\nGRID,3,,0.,1.,0.\nCTRIA3,1,1,1,2,3\n";
+    let m = parse_mesh(one, None).unwrap();
+    assert_eq!(m.positions[0], [7.0e-3, 100.0, -0.25]);
+}
+
+#[test]
+fn nastran_small_large_and_free_field_are_equivalent() {
+    let small = read_mesh(&data("box_small.dat")).unwrap();
+    for name in [
+        "box_large.nas",
+        "box_free.bdf",
+        "box_tabs_elements_first.dat",
+    ] {
+        assert_eq!(read_mesh(&data(name)).unwrap(), small, "{name}");
+    }
+}
+
+#[test]
+fn tolerance_weld_merges_a_rounded_corner() {
+    let path = data("box_rounded.stl");
+    let exact = read_mesh(&path).unwrap();
+    assert_eq!(exact.n_vertices(), 9, "exact weld keeps the moved corner apart");
+    let welded = read_mesh_with(&path, &ReadOptions::with_weld_tolerance(1e-6)).unwrap();
+    let expected = the_box();
+    assert_eq!(welded.triangles, expected.triangles);
+    for (p, q) in welded.positions.iter().zip(&expected.positions) {
+        for c in 0..3 {
+            assert!((p[c] - q[c]).abs() <= 1e-6);
+        }
+    }
+    let bad = read_mesh_with(&path, &ReadOptions::with_weld_tolerance(-1.0)).unwrap_err();
+    assert!(bad.to_string().contains("weld tolerance must be positive"));
+}
+
+#[test]
+fn errors_name_the_file_and_the_line() {
+    let path = malformed_path("obj_index_zero.obj");
+    let e = read_mesh(&path).unwrap_err();
+    let text = e.to_string();
+    assert!(text.starts_with(&path.display().to_string()), "{text}");
+    assert!(text.contains(": line 23: vertex index 0 is invalid"), "{text}");
+    let missing = read_mesh(&malformed_path("no_such_file.stl")).unwrap_err();
+    assert!(matches!(missing, ReadError::Io { .. }));
+}
+
+/// Reads a malformed file and checks its error: where, and a key phrase of the message.
+fn check(name: &str, at: Location, phrase: &str) {
+    match read_mesh(&malformed_path(name)) {
+        Ok(m) => panic!(
+            "{name}: read as a mesh of {} vertices and {} triangles",
+            m.n_vertices(),
+            m.n_faces()
+        ),
+        Err(ReadError::Parse { source, .. }) => {
+            assert_eq!(source.at, at, "{name}: {source}");
+            assert!(
+                source.message.contains(phrase),
+                "{name}: '{}' lacks '{phrase}'",
+                source.message
+            );
+        }
+        Err(e) => panic!("{name}: {e}"),
+    }
+}
+
+/// Byte offset of the body of a PLY file (just after `end_header\n`).
+fn ply_body(name: &str) -> u64 {
+    let b = std::fs::read(malformed_path(name)).unwrap();
+    let i = b.windows(11).position(|w| w == b"end_header\n").unwrap();
+    (i + 11) as u64
+}
+
+macro_rules! malformed {
+    ($($test:ident: $file:literal => $at:expr, $phrase:literal;)*) => {
+        $(
+            #[test]
+            fn $test() {
+                check($file, $at, $phrase);
+            }
+        )*
+        /// Every file of the corpus has its test above, and every test its file.
+        #[test]
+        fn corpus_and_tests_agree() {
+            let mut files: Vec<String> = std::fs::read_dir(malformed_path(""))
+                .unwrap()
+                .map(|e| e.unwrap().file_name().into_string().unwrap())
+                .collect();
+            files.sort();
+            let mut tested = vec![$($file.to_string()),*];
+            tested.sort();
+            assert_eq!(files, tested);
+            assert!(files.len() >= 30);
+        }
+    };
+}
+
+use Location::{Byte, Line, Whole};
+
+malformed! {
+    empty_stl: "empty.stl" => Whole, "empty file";
+    empty_dat: "empty.dat" => Whole, "empty file";
+    unknown_format: "unknown_format.bin" => Whole, "cannot tell the mesh format";
+
+    stl_truncated: "stl_truncated.stl" => Byte(80), "declares 12 triangles but holds only 664 bytes";
+    stl_huge_count: "stl_huge_count.stl" => Byte(80),
+        "declares 4000000000 triangles but holds only 84 bytes";
+    stl_count_too_small: "stl_count_too_small.stl" => Byte(634),
+        "declares 11 triangles (634 bytes) but holds 684 bytes";
+    stl_short_header: "stl_short_header.stl" => Byte(50), "binary STL too short: 50 bytes";
+    stl_binary_nan: "stl_binary_nan.stl" => Byte(84 + 3 * 50 + 24),
+        "triangle 3 has a non-finite coordinate NaN";
+    stl_ascii_nan: "stl_ascii_nan.stl" => Line(11), "x coordinate 'nan' is not finite";
+    stl_ascii_truncated: "stl_ascii_truncated.stl" => Line(12), "file ends inside a facet";
+    stl_ascii_misspelt: "stl_ascii_misspelt.stl" => Line(4),
+        "expected 'vertex' or 'endloop', found 'vertx'";
+    stl_ascii_two_vertices: "stl_ascii_two_vertices.stl" => Line(3),
+        "facet loop has 2 vertices";
+    stl_ascii_non_utf8: "stl_ascii_non_utf8.stl" => Line(4), "not valid UTF-8";
+    stl_ascii_no_facets: "stl_ascii_no_facets.stl" => Whole, "no triangles in this STL file";
+
+    ply_bad_magic: "ply_bad_magic.ply" => Line(1), "the first line must be 'ply'";
+    ply_bad_format: "ply_bad_format.ply" => Line(2),
+        "unknown PLY format 'binary_middle_endian'";
+    ply_bad_property_type: "ply_bad_property_type.ply" => Line(6),
+        "unknown property type 'flaot'";
+    ply_no_end_header: "ply_no_end_header.ply" => Line(9), "without 'end_header'";
+    ply_negative_count: "ply_negative_count.ply" => Line(4),
+        "element count must be a non-negative integer, got '-8'";
+    ply_no_format: "ply_no_format.ply" => Line(10), "no 'format' line";
+    ply_huge_vertex_count: "ply_huge_vertex_count.ply" => Byte(ply_body("ply_huge_vertex_count.ply")),
+        "declares 4000000000 'vertex' elements of at least 12 bytes";
+    ply_huge_face_count_ascii: "ply_huge_face_count_ascii.ply" => Line(9),
+        "declares 99999999999 'face' elements";
+    ply_list_255_short: "ply_list_255_short.ply" => Byte(ply_body("ply_list_255_short.ply") + 96),
+        "a list of 255 values";
+    ply_index_out_of_range: "ply_index_out_of_range.ply" => Line(20),
+        "vertex index 8 is out of range";
+    ply_binary_index_out_of_range: "ply_binary_index_out_of_range.ply"
+        => Byte(ply_body("ply_binary_index_out_of_range.ply") + 96 + 1 + 8),
+        "vertex index 99 is out of range";
+    ply_truncated_ascii: "ply_truncated_ascii.ply" => Line(23),
+        "the file ends after 4 of the 6 'face' elements";
+    ply_truncated_binary: "ply_truncated_binary.ply"
+        => Byte(ply_body("ply_truncated_binary.ply") + 96 + 4 * 17),
+        "runs past the end of the file";
+    ply_no_z: "ply_no_z.ply" => Line(4), "lacks property x, y or z";
+    ply_nan_ascii: "ply_nan_ascii.ply" => Line(12), "y coordinate 'NaN' is not finite";
+    ply_property_before_element: "ply_property_before_element.ply" => Line(3),
+        "a property before any element";
+    ply_face_two_vertices: "ply_face_two_vertices.ply" => Line(20),
+        "a face needs at least 3 vertices, this one has 2";
+    ply_points_only: "ply_points_only.ply" => Whole, "no triangles in this PLY file (8 vertices)";
+    ply_float_indices: "ply_float_indices.ply" => Line(10), "face indices must be of an integer type";
+
+    obj_index_zero: "obj_index_zero.obj" => Line(23), "vertex index 0 is invalid";
+    obj_index_out_of_range: "obj_index_out_of_range.obj" => Line(23),
+        "vertex index 9 is out of range (the file defines 8 vertices)";
+    obj_relative_too_far: "obj_relative_too_far.obj" => Line(4),
+        "relative vertex index -9 reaches before the first vertex";
+    obj_nan: "obj_nan.obj" => Line(8), "y coordinate 'nan' is not finite";
+    obj_non_utf8: "obj_non_utf8.obj" => Line(8), "not valid UTF-8 text (byte 0xE9";
+    obj_face_two_corners: "obj_face_two_corners.obj" => Line(23),
+        "a face needs at least 3 vertices, this one has 2";
+    obj_bad_corner: "obj_bad_corner.obj" => Line(23), "'x/2' does not start with a vertex index";
+    obj_missing_coordinate: "obj_missing_coordinate.obj" => Line(8), "missing z coordinate";
+    obj_unknown_statement: "obj_unknown_statement.obj" => Line(17), "unknown OBJ statement 'vx'";
+    obj_points_only: "obj_points_only.obj" => Whole, "no triangles in this OBJ file (3 vertices)";
+
+    off_huge_counts: "off_huge_counts.off" => Line(2),
+        "declares 4000000000 vertices and 4000000000 faces, more than the";
+    off_negative_count: "off_negative_count.off" => Line(3),
+        "vertex count must be a non-negative integer, got '-8'";
+    off_truncated: "off_truncated.off" => Line(14), "the file ends after 3 of the 6 faces";
+    off_index_out_of_range: "off_index_out_of_range.off" => Line(12),
+        "vertex index 8 is out of range";
+    off_4d: "off_4d.off" => Line(1), "'4OFF'";
+    off_binary: "off_binary.off" => Line(1), "binary OFF is not supported";
+    off_face_too_few: "off_face_too_few.off" => Line(12),
+        "the face declares 4 vertices but lists fewer";
+    off_nan: "off_nan.off" => Line(4), "y coordinate 'inf' is not finite";
+
+    nastran_unknown_grid: "nastran_unknown_grid.dat" => Line(17),
+        "refers to GRID 4242 which is not defined";
+    nastran_ctria3_missing_field: "nastran_ctria3_missing_field.dat" => Line(18),
+        "CTRIA3 lacks grid G3 (field 6)";
+    nastran_bad_exponent: "nastran_bad_exponent.dat" => Line(9),
+        "GRID 2 coordinate X1 '1.25+' is not a finite Nastran real";
+    nastran_duplicate_grid: "nastran_duplicate_grid.dat" => Line(8),
+        "GRID 1001 is defined twice (first at line 7)";
+    nastran_nonzero_cp: "nastran_nonzero_cp.dat" => Line(9), "coordinate system CP=5";
+    nastran_non_utf8: "nastran_non_utf8.dat" => Line(11), "not valid UTF-8";
+    nastran_orphan_continuation: "nastran_orphan_continuation.dat" => Line(2),
+        "a continuation line without a card before it";
+    nastran_include: "nastran_include.bdf" => Line(2), "INCLUDE is not supported";
+    nastran_grid_id_not_integer: "nastran_grid_id_not_integer.dat" => Line(13),
+        "grid id '33.5' is not an integer";
+    nastran_no_elements: "nastran_no_elements.dat" => Whole,
+        "no triangles in this Nastran bulk data file (8 vertices)";
+    nastran_free_bad_real: "nastran_free_bad_real.bdf" => Line(2),
+        "X1 '1.0E' is not a finite Nastran real";
+}
