@@ -5,11 +5,11 @@
 //! object, the command-line flags and the C setters; each stage's own parameter struct is
 //! derived from it.
 
+use crate::features::patches::Patches;
+use crate::features::{FeatureParams, centroid, rims};
 use crate::io::ReadError;
 use crate::laplacian::OperatorError;
 use crate::mesh::{Mesh, MeshError};
-use crate::features::patches::Patches;
-use crate::features::{FeatureParams, centroid, rims};
 use crate::report::{CrossSection, Feature, InputInfo, Report, SCHEMA};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -310,7 +310,7 @@ pub fn recognize(
         Method::Rims => {
             let fp = FeatureParams::default();
             let patches = Patches::new(&work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
-            rims::find(&work, &patches, &fp)
+            rims::find(&work, &patches, &fp, cleaned.area())
                 .into_iter()
                 .map(|f| {
                     let support = heat.as_ref().map(|h| h.support(&f.vertices));
@@ -319,7 +319,9 @@ pub fn recognize(
                 .collect()
         }
         Method::Paper => {
-            let h = heat.as_ref().expect("the paper's method runs the heat stages");
+            let h = heat
+                .as_ref()
+                .expect("the paper's method runs the heat stages");
             h.candidates
                 .iter()
                 .filter_map(|c| crate::features::paper::feature(&work, c, &to_input))
@@ -450,13 +452,21 @@ fn heat_stages(
     let mut in_island = vec![false; work.n_vertices()];
     for c in 0..n_comp as u32 {
         let keep: Vec<bool> = comp.iter().map(|&x| x == c).collect();
-        let (sub, to_work) = work.submesh(&keep);
-        if sub.n_vertices() < 4 {
+        let (part, part_to_work) = work.submesh(&keep);
+        if part.n_vertices() < 4 {
             continue;
         }
+        // The heat runs on a refined copy when the part's mesh is too coarse or irregular to
+        // carry a signature; `of_part[v]` is the refined vertex standing for part vertex v.
+        let refined = refine(&part, params)?;
+        timer.lap("refine");
+        let (sub, of_part) = match &refined {
+            Some(r) => (&r.mesh, r.input_to_output.clone()),
+            None => (&part, (0..part.n_vertices() as u32).collect()),
+        };
         let mut op_params = OperatorParams::default();
         op_params.intrinsic_delaunay = params.intrinsic_delaunay;
-        let op = Operator::new(&sub, &op_params)?;
+        let op = Operator::new(sub, &op_params)?;
         timer.lap("laplacian");
         let mut sp = SpectrumParams::default();
         sp.k = params.eigenpairs.min(sub.n_vertices());
@@ -498,20 +508,33 @@ fn heat_stages(
         if !progress.update("cluster", base) {
             return Err(Error::Cancelled);
         }
-        let adj = crate::mesh::Adjacency::new(&sub);
+        let adj = crate::mesh::Adjacency::new(sub);
         let mut fp = FilterParams::default();
         fp.levels = params.similarity_levels.clone();
         fp.report_level = params.similarity;
+        // Back to the working mesh: a part vertex belongs to an island (or a cluster) when
+        // the refined vertex standing for it does.
+        let mut member = vec![u32::MAX; sub.n_vertices()];
+        let mut tag = 0u32;
+        let mut to_part = |set: &[u32]| -> Vec<u32> {
+            tag += 1;
+            for &v in set {
+                member[v as usize] = tag;
+            }
+            (0..part.n_vertices())
+                .filter(|&v| member[of_part[v] as usize] == tag)
+                .map(|v| part_to_work[v])
+                .collect()
+        };
         for mut cand in filter(&adj, &sub.positions, &r.value, &fp) {
-            for v in cand.vertices.iter_mut() {
-                *v = to_work[*v as usize];
-            }
+            cand.vertices = to_part(&cand.vertices);
             for cl in cand.clusters.iter_mut() {
-                for v in cl.iter_mut() {
-                    *v = to_work[*v as usize];
-                }
+                *cl = to_part(cl);
             }
-            cand.tip = to_work[cand.tip as usize];
+            cand.tip = nearest(work, &cand.vertices, sub.positions[cand.tip as usize]);
+            if cand.vertices.is_empty() {
+                continue;
+            }
             for &v in &cand.vertices {
                 in_island[v as usize] = true;
             }
@@ -523,4 +546,56 @@ fn heat_stages(
         candidates,
         in_island,
     })
+}
+
+/// The working vertex of `set` nearest to `p` (`u32::MAX` for an empty set).
+fn nearest(work: &Mesh, set: &[u32], p: [f64; 3]) -> u32 {
+    set.iter()
+        .copied()
+        .min_by(|&a, &b| {
+            let da = crate::mesh::norm(crate::mesh::sub(work.positions[a as usize], p));
+            let db = crate::mesh::norm(crate::mesh::sub(work.positions[b as usize], p));
+            da.total_cmp(&db)
+        })
+        .unwrap_or(u32::MAX)
+}
+
+/// Target edge length of the refinement: the user's, or 1/50 of the bounding-box diagonal.
+fn target_edge(mesh: &Mesh, params: &Params) -> f64 {
+    params
+        .edge_length
+        .unwrap_or_else(|| mesh.bbox().map_or(1.0, |b| b.diagonal()) / 50.0)
+}
+
+/// Refines `part` for the heat stages when [`Params::refine`] says so; `None` keeps it.
+fn refine(part: &Mesh, params: &Params) -> Result<Option<crate::mesh::remesh::Remeshed>, Error> {
+    use crate::mesh::remesh::{EdgeLength, RemeshParams, remesh};
+    let target = target_edge(part, params);
+    let needed = match params.refine {
+        Refine::Never => false,
+        Refine::Always => true,
+        Refine::Auto => {
+            let mut lengths: Vec<f64> = crate::mesh::Adjacency::new(part)
+                .edges
+                .iter()
+                .map(|e| {
+                    crate::mesh::norm(crate::mesh::sub(
+                        part.positions[e[0] as usize],
+                        part.positions[e[1] as usize],
+                    ))
+                })
+                .collect();
+            lengths.sort_by(f64::total_cmp);
+            let q = |f: f64| lengths[((lengths.len() - 1) as f64 * f) as usize];
+            q(0.5) > 2.0 * target || q(0.95) > 8.0 * q(0.05)
+        }
+    };
+    if !needed {
+        return Ok(None);
+    }
+    let mut rp = RemeshParams::default();
+    rp.target_edge = EdgeLength::Absolute(target);
+    remesh(part, &rp)
+        .map(Some)
+        .map_err(|e| Error::Numerical(format!("refinement failed: {e}")))
 }

@@ -294,8 +294,7 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         return out("other", area, dims);
     }
     let near = |t: f64, deg: f64| (t.to_degrees() - deg).abs() < 15.0;
-    if sharp.len() == 4 && convex && sharp.iter().all(|&t| near(t, 90.0)) && area > 0.97 * w * l
-    {
+    if sharp.len() == 4 && convex && sharp.iter().all(|&t| near(t, 90.0)) && area > 0.97 * w * l {
         dims.insert("width".into(), w);
         dims.insert("length".into(), l);
         dims.insert("angle_deg".into(), angle);
@@ -347,7 +346,12 @@ mod tests {
     fn rotate(p: &[[f64; 2]], deg: f64, shift: [f64; 2]) -> Vec<[f64; 2]> {
         let (s, c) = deg.to_radians().sin_cos();
         p.iter()
-            .map(|q| [c * q[0] - s * q[1] + shift[0], s * q[0] + c * q[1] + shift[1]])
+            .map(|q| {
+                [
+                    c * q[0] - s * q[1] + shift[0],
+                    s * q[0] + c * q[1] + shift[1],
+                ]
+            })
             .collect()
     }
 
@@ -381,21 +385,42 @@ mod tests {
 
     #[test]
     fn polygons_given_by_their_corners_only() {
-        let rect = rotate(&[[0.0, 0.0], [30.0, 0.0], [30.0, 12.0], [0.0, 12.0]], 30.0, [1.0, 2.0]);
+        let rect = rotate(
+            &[[0.0, 0.0], [30.0, 0.0], [30.0, 12.0], [0.0, 12.0]],
+            30.0,
+            [1.0, 2.0],
+        );
         let pr = classify(&rect);
         assert_eq!(pr.shape, "rectangle");
         assert!((pr.dimensions["angle_deg"] - 30.0).abs() < 1e-9);
         let hex: Vec<[f64; 2]> = (0..6)
-            .map(|i| [5.0 * (PI / 3.0 * i as f64).cos(), 5.0 * (PI / 3.0 * i as f64).sin()])
+            .map(|i| {
+                [
+                    5.0 * (PI / 3.0 * i as f64).cos(),
+                    5.0 * (PI / 3.0 * i as f64).sin(),
+                ]
+            })
             .collect();
         assert_eq!(classify(&hex).shape, "hexagon");
         let pent: Vec<[f64; 2]> = (0..5)
-            .map(|i| [5.0 * (0.4 * PI * i as f64).cos(), 5.0 * (0.4 * PI * i as f64).sin()])
+            .map(|i| {
+                [
+                    5.0 * (0.4 * PI * i as f64).cos(),
+                    5.0 * (0.4 * PI * i as f64).sin(),
+                ]
+            })
             .collect();
         let pr = classify(&pent);
         assert_eq!(pr.shape, "polygon");
         assert_eq!(pr.dimensions["sides"], 5.0);
-        let l = [[0.0, 0.0], [20.0, 0.0], [20.0, 6.0], [6.0, 6.0], [6.0, 15.0], [0.0, 15.0]];
+        let l = [
+            [0.0, 0.0],
+            [20.0, 0.0],
+            [20.0, 6.0],
+            [6.0, 6.0],
+            [6.0, 15.0],
+            [0.0, 15.0],
+        ];
         assert_eq!(classify(&l).shape, "L");
     }
 

@@ -120,10 +120,17 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
     out
 }
 
-/// Finds every rim-bounded feature of `mesh`.
-pub fn find(mesh: &Mesh, patches: &Patches, params: &FeatureParams) -> Vec<RimFeature> {
+/// Finds every rim-bounded feature of `mesh`. `part_area` is the area of the whole part (of
+/// which `mesh` may be a region of interest), against which
+/// [`FeatureParams::max_area_fraction`] is measured.
+pub fn find(
+    mesh: &Mesh,
+    patches: &Patches,
+    params: &FeatureParams,
+    part_area: f64,
+) -> Vec<RimFeature> {
     let loops = inner_loops(mesh, patches);
-    let total_area = mesh.area();
+    let total_area = part_area;
     // Every rim halfedge, and its twin, blocks the floods; remember whose loop it is.
     let mut rim_of: BTreeMap<u32, usize> = BTreeMap::new();
     for (i, l) in loops.iter().enumerate() {
@@ -224,7 +231,10 @@ pub fn find(mesh: &Mesh, patches: &Patches, params: &FeatureParams) -> Vec<RimFe
             let (a, b) = endpoints(mesh, h);
             let t = patches.halfedges.twin[h as usize];
             let o = mesh.positions[opposite(mesh, t) as usize];
-            let rise = dot(patches.normals[(h / 3) as usize], sub(o, mesh.positions[a as usize]));
+            let rise = dot(
+                patches.normals[(h / 3) as usize],
+                sub(o, mesh.positions[a as usize]),
+            );
             let len = norm(sub(mesh.positions[b as usize], mesh.positions[a as usize]));
             length += len;
             if (rise > 0.0) == (kind == FeatureKind::Protrusion) {
@@ -306,7 +316,11 @@ fn cap_height(
     kind: FeatureKind,
     offsets: &[f64],
 ) -> f64 {
-    let sign = if kind == FeatureKind::Protrusion { 1.0 } else { -1.0 };
+    let sign = if kind == FeatureKind::Protrusion {
+        1.0
+    } else {
+        -1.0
+    };
     let region: BTreeSet<u32> = triangles.iter().copied().collect();
     let mut by_patch: BTreeMap<u32, (f64, usize)> = BTreeMap::new();
     for &f in triangles {

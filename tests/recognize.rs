@@ -1,0 +1,319 @@
+//! Recognition against the fixtures' truth (FreeCAD- and OpenSCAD-made parts), and its
+//! invariance under rigid motion, uniform scale and renumbering.
+
+use shape_terra::pipeline::{Params, Silent, recognize};
+use shape_terra::report::Report;
+use shape_terra::{Mesh, read_mesh};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures")
+}
+
+/// Named tolerances of the accuracy asserted here (the targets of issue 3 are looser).
+const DIRECTION_DEG: f64 = 0.5;
+const HEIGHT_REL: f64 = 0.01;
+const MIN_IOU: f64 = 0.9;
+
+fn geometric() -> Params {
+    let mut p = Params::default();
+    p.skip_heat = true;
+    p
+}
+
+fn truth(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn iou(a: &BTreeSet<u32>, b: &BTreeSet<u32>) -> f64 {
+    a.intersection(b).count() as f64 / a.union(b).count().max(1) as f64
+}
+
+/// Asserts that `report` finds exactly the true features of `t`, each with its kind, through
+/// flag, direction, height and vertices; returns how many profiles have the true shape.
+fn assert_matches(report: &Report, t: &serde_json::Value, name: &str) -> usize {
+    let mut profiles = 0;
+    let feats = t["features"].as_array().unwrap();
+    assert_eq!(report.features.len(), feats.len(), "{name}: feature count");
+    for tf in feats {
+        let tv: BTreeSet<u32> = tf["vertices"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap() as u32)
+            .collect();
+        let best = report
+            .features
+            .iter()
+            .max_by(|a, b| {
+                let ia = iou(&a.vertices.iter().copied().collect(), &tv);
+                let ib = iou(&b.vertices.iter().copied().collect(), &tv);
+                ia.total_cmp(&ib)
+            })
+            .unwrap();
+        let j = iou(&best.vertices.iter().copied().collect(), &tv);
+        assert!(j >= MIN_IOU, "{name}: IoU {j}");
+        assert_eq!(best.kind.as_str(), tf["kind"].as_str().unwrap(), "{name}");
+        assert_eq!(best.through, tf["through"].as_bool().unwrap(), "{name}");
+        let d: Vec<f64> = tf["direction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let mut c: f64 = (0..3).map(|k| d[k] * best.direction[k]).sum();
+        if best.through {
+            c = c.abs();
+        }
+        let err = c.clamp(-1.0, 1.0).acos().to_degrees();
+        assert!(
+            err < DIRECTION_DEG,
+            "{name}: direction off by {err} degrees"
+        );
+        let h = tf["height"].as_f64().unwrap();
+        assert!(
+            (best.height - h).abs() < HEIGHT_REL * h,
+            "{name}: height {} vs {h}",
+            best.height
+        );
+        if best.cross_section.shape == tf["profile"]["shape"].as_str().unwrap() {
+            profiles += 1;
+        } else {
+            eprintln!(
+                "{name}: profile {} for a {}",
+                best.cross_section.shape, tf["profile"]["shape"]
+            );
+        }
+    }
+    profiles
+}
+
+fn each_truth(variant: &str, mut f: impl FnMut(&Path, &serde_json::Value)) -> usize {
+    let mut n = 0;
+    let mut dirs: Vec<_> = std::fs::read_dir(fixtures())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    for dir in dirs {
+        let mut files: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        files.sort();
+        for p in files {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            if name.ends_with(&format!(".{variant}.truth.json")) {
+                let t = truth(&p);
+                let mesh = dir.join(t["mesh"].as_str().unwrap());
+                f(&mesh, &t);
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+/// Every fixture of `variant` is recognized; at least `min_profile` of the profiles have the
+/// true shape (the figure measured when the test was written, in the README's table).
+fn run_variant(variant: &str, min_profile: f64) {
+    let (mut found, mut total) = (0, 0);
+    let n = each_truth(variant, |mesh, t| {
+        let m = read_mesh(mesh).unwrap();
+        let r = recognize(&m, &geometric(), &mut Silent).unwrap();
+        found += assert_matches(&r, t, &mesh.display().to_string());
+        total += t["features"].as_array().unwrap().len();
+    });
+    assert!(n >= 10, "only {n} fixtures of variant {variant}");
+    let share = found as f64 / total as f64;
+    assert!(share >= min_profile, "{variant}: profile accuracy {share}");
+}
+
+#[test]
+fn every_uniform_2mm_fixture_is_recognized() {
+    run_variant("uniform2", 1.0);
+}
+
+#[test]
+fn every_raw_cad_tessellation_is_recognized() {
+    run_variant("raw", 1.0);
+}
+
+#[test]
+fn every_noisy_fixture_is_recognized() {
+    run_variant("noisy", 0.85);
+}
+
+#[test]
+fn every_openscad_stl_is_recognized() {
+    run_variant("scad", 1.0);
+}
+
+#[test]
+fn the_full_method_with_heat_agrees_on_a_block_with_two_pockets_and_a_boss() {
+    let dir = fixtures().join("combo");
+    let m = read_mesh(&dir.join("two_pockets_boss.uniform2.ply")).unwrap();
+    let t = truth(&dir.join("two_pockets_boss.uniform2.truth.json"));
+    let r = recognize(&m, &Params::default(), &mut Silent).unwrap();
+    assert_eq!(assert_matches(&r, &t, "two_pockets_boss with heat"), 3);
+    for key in ["laplacian", "eigen", "heat", "cluster", "features"] {
+        assert!(r.timings_ms.contains_key(key), "no timing for {key}");
+    }
+    // The heat islands cover the boss: its confidence is above the pockets' floor of 0.75.
+    assert!(
+        r.features
+            .iter()
+            .all(|f| f.confidence > 0.75 && f.confidence <= 1.0)
+    );
+    // Leftover and features partition the vertices (rims are shared by no two features here).
+    let mut all: BTreeSet<u32> = r.leftover.iter().copied().collect();
+    for f in &r.features {
+        all.extend(f.vertices.iter().copied());
+    }
+    assert_eq!(all.len(), m.n_vertices());
+}
+
+/// The mesh moved by a rotation about (1, 2, 3) by 37 degrees, scaled by `s` and translated,
+/// with its vertices and triangles renumbered by fixed permutations. Returns it and, for each
+/// new vertex, its old index.
+fn transformed(m: &Mesh, s: f64) -> (Mesh, Vec<u32>) {
+    let a = [1.0f64, 2.0, 3.0];
+    let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let (x, y, z) = (a[0] / na, a[1] / na, a[2] / na);
+    let (sn, c) = 37f64.to_radians().sin_cos();
+    let r = [
+        [
+            c + x * x * (1.0 - c),
+            x * y * (1.0 - c) - z * sn,
+            x * z * (1.0 - c) + y * sn,
+        ],
+        [
+            y * x * (1.0 - c) + z * sn,
+            c + y * y * (1.0 - c),
+            y * z * (1.0 - c) - x * sn,
+        ],
+        [
+            z * x * (1.0 - c) - y * sn,
+            z * y * (1.0 - c) + x * sn,
+            c + z * z * (1.0 - c),
+        ],
+    ];
+    let n = m.n_vertices();
+    // A permutation: multiply by a number coprime with n.
+    let step = (1..)
+        .map(|k| 7919 * k + 1)
+        .find(|s| gcd(*s, n) == 1)
+        .unwrap();
+    let old_of_new: Vec<u32> = (0..n).map(|i| ((i * step) % n) as u32).collect();
+    let mut new_of_old = vec![0u32; n];
+    for (new, &old) in old_of_new.iter().enumerate() {
+        new_of_old[old as usize] = new as u32;
+    }
+    let positions = old_of_new
+        .iter()
+        .map(|&o| {
+            let p = m.positions[o as usize];
+            let mut q = [0.0; 3];
+            for i in 0..3 {
+                q[i] =
+                    s * (r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2]) + [5.0, -3.0, 11.0][i];
+            }
+            q
+        })
+        .collect();
+    let mut triangles: Vec<[u32; 3]> = m
+        .triangles
+        .iter()
+        .map(|t| {
+            // Rotate the corners too (orientation kept).
+            [
+                new_of_old[t[1] as usize],
+                new_of_old[t[2] as usize],
+                new_of_old[t[0] as usize],
+            ]
+        })
+        .collect();
+    triangles.reverse();
+    (Mesh::new(positions, triangles), old_of_new)
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+#[test]
+fn recognition_ignores_pose_scale_and_numbering() {
+    let dir = fixtures().join("combo");
+    for (file, heat) in [
+        ("two_pockets_boss.raw.ply", false),
+        ("plate_mix.uniform2.ply", false),
+        ("two_pockets_boss.uniform2.ply", true),
+    ] {
+        let m = read_mesh(&dir.join(file)).unwrap();
+        let mut p = Params::default();
+        p.skip_heat = !heat;
+        let a = recognize(&m, &p, &mut Silent).unwrap();
+        let s = 2.5;
+        let (tm, old_of_new) = transformed(&m, s);
+        let b = recognize(&tm, &p, &mut Silent).unwrap();
+        assert_eq!(a.features.len(), b.features.len(), "{file}");
+        // Match by vertex sets mapped back to the original numbering.
+        for fb in &b.features {
+            let vb: BTreeSet<u32> = fb
+                .vertices
+                .iter()
+                .map(|&v| old_of_new[v as usize])
+                .collect();
+            let fa = a
+                .features
+                .iter()
+                .find(|fa| fa.vertices.iter().copied().collect::<BTreeSet<u32>>() == vb)
+                .unwrap_or_else(|| panic!("{file}: a feature of the moved part has no twin"));
+            assert_eq!(fa.kind, fb.kind);
+            assert_eq!(fa.cross_section.shape, fb.cross_section.shape);
+            assert!((fb.height - s * fa.height).abs() < 1e-6 * s * fa.height.max(1.0));
+            assert!(
+                (fb.cross_section.area - s * s * fa.cross_section.area).abs()
+                    < 1e-6 * s * s * fa.cross_section.area
+            );
+        }
+    }
+}
+
+#[test]
+fn a_region_of_interest_limits_the_analysis_to_its_features() {
+    let dir = fixtures().join("combo");
+    let m = read_mesh(&dir.join("two_pockets_boss.uniform2.ply")).unwrap();
+    let all = recognize(&m, &geometric(), &mut Silent).unwrap();
+    assert_eq!(all.features.len(), 3);
+    // The region: one feature's vertices and a ring of host around it (every vertex within
+    // 3 mm of the feature's base point, plus the feature).
+    let f = &all.features[0];
+    let mut region: BTreeSet<u32> = f.vertices.iter().copied().collect();
+    let reach = f.cross_section.outline.iter().fold(0.0f64, |r, q| {
+        r.max(
+            ((q[0] - f.base_point[0]).powi(2)
+                + (q[1] - f.base_point[1]).powi(2)
+                + (q[2] - f.base_point[2]).powi(2))
+            .sqrt(),
+        )
+    }) + 3.0;
+    for (v, p) in m.positions.iter().enumerate() {
+        let d = ((p[0] - f.base_point[0]).powi(2)
+            + (p[1] - f.base_point[1]).powi(2)
+            + (p[2] - f.base_point[2]).powi(2))
+        .sqrt();
+        if d < reach {
+            region.insert(v as u32);
+        }
+    }
+    let mut p = geometric();
+    p.region = Some(region.iter().copied().collect());
+    let r = recognize(&m, &p, &mut Silent).unwrap();
+    assert_eq!(r.features.len(), 1);
+    assert_eq!(r.features[0].vertices, f.vertices);
+    assert!((r.features[0].height - f.height).abs() < 1e-9);
+    assert!(r.leftover.iter().all(|v| region.contains(v)));
+}
