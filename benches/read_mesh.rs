@@ -11,7 +11,11 @@ fn surface(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     for j in 0..=n {
         for i in 0..=n {
             let (x, y) = (i as f64 * 0.125, j as f64 * 0.125);
-            p.push([x, y, ((x * 0.7).sin() * (y * 0.3).cos() * 8.0) as f32 as f64]);
+            p.push([
+                x,
+                y,
+                ((x * 0.7).sin() * (y * 0.3).cos() * 8.0) as f32 as f64,
+            ]);
         }
     }
     let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
@@ -106,10 +110,27 @@ fn nastran(p: &[[f64; 3]], t: &[[u32; 3]]) -> Vec<u8> {
             let t = format!("{v:.4}");
             t[..t.len().min(8)].to_string()
         };
-        writeln!(s, "GRID    {:>8}        {:>8}{:>8}{:>8}", i + 1, f(*x), f(*y), f(*z)).unwrap();
+        writeln!(
+            s,
+            "GRID    {:>8}        {:>8}{:>8}{:>8}",
+            i + 1,
+            f(*x),
+            f(*y),
+            f(*z)
+        )
+        .unwrap();
     }
     for (e, [a, b, c]) in t.iter().enumerate() {
-        writeln!(s, "CTRIA3  {:>8}{:>8}{:>8}{:>8}{:>8}", e + 1, 1, a + 1, b + 1, c + 1).unwrap();
+        writeln!(
+            s,
+            "CTRIA3  {:>8}{:>8}{:>8}{:>8}{:>8}",
+            e + 1,
+            1,
+            a + 1,
+            b + 1,
+            c + 1
+        )
+        .unwrap();
     }
     s.push_str("ENDDATA\n");
     s.into_bytes()

@@ -9,7 +9,8 @@
 //! ```
 //!
 //! SciPy must be importable by `python3` (`pip install scipy`); without it, or with
-//! `--no-scipy`, only this crate is timed.
+//! `--no-scipy`, only this crate is timed. `--sphere` prints the accuracy against the analytic
+//! sphere spectrum instead (icospheres of levels 3 to 5).
 
 use shape_terra::laplacian::{Operator, OperatorParams};
 use shape_terra::mesh::primitives;
@@ -80,6 +81,7 @@ struct Args {
     subspace: usize,
     threads: usize,
     child: Option<(usize, PathBuf)>,
+    sphere: bool,
 }
 
 fn parse_args() -> Args {
@@ -92,6 +94,7 @@ fn parse_args() -> Args {
         subspace: 0,
         threads: 0,
         child: None,
+        sphere: false,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
@@ -130,6 +133,7 @@ fn parse_args() -> Args {
                 a.threads = num(i);
             }
             "--no-scipy" => a.scipy = false,
+            "--sphere" => a.sphere = true,
             "--child" => {
                 a.child = Some((num(i + 1), PathBuf::from(&argv[i + 2])));
                 i += 2;
@@ -173,6 +177,56 @@ fn child(a: &Args, n: usize, out: &Path) {
     );
 }
 
+/// `--sphere`: the K smallest eigenvalues of icospheres of levels 3 to 5 against the sphere's
+/// `4 pi l (l + 1)` (unit area, multiplicity `2 l + 1`), max relative error over groups of `l`.
+fn sphere_accuracy(a: &Args) {
+    println!(
+        "icosphere vs analytic sphere spectrum (unit area), K = {}",
+        a.k
+    );
+    for level in 3..=5 {
+        let mesh = primitives::icosphere(1.0, level);
+        let op = Operator::new(&mesh, &OperatorParams::default()).expect("sphere operator");
+        let mut p = SpectrumParams::default();
+        p.k = a.k;
+        p.block = a.block;
+        let t0 = Instant::now();
+        let s = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &p, &mut |_| true)
+            .expect("eigensolver");
+        let secs = t0.elapsed().as_secs_f64();
+        let mut line = format!(
+            "level {level} n = {:>6} ({:.2} s, {}, max resid {:.1e}): max rel error",
+            op.mass.len(),
+            secs,
+            if s.info.dense { "dense" } else { "sparse" },
+            s.info.max_residual
+        );
+        let (mut start, mut l) = (0usize, 0usize);
+        let mut worst_all = 0.0f64;
+        while start < s.values.len() {
+            let end = (start + 2 * l + 1).min(s.values.len());
+            let exact = 4.0 * std::f64::consts::PI * (l * (l + 1)) as f64;
+            let worst = s.values[start..end]
+                .iter()
+                .map(|v| {
+                    if l == 0 {
+                        v.abs()
+                    } else {
+                        (v - exact).abs() / exact
+                    }
+                })
+                .fold(0.0, f64::max);
+            worst_all = worst_all.max(if l == 0 { 0.0 } else { worst });
+            if [1, 2, 5, 10, 16].contains(&l) && end == start + 2 * l + 1 {
+                line += &format!("  l={l}: {worst:.2e}");
+            }
+            start = end;
+            l += 1;
+        }
+        println!("{line}  all: {worst_all:.2e}");
+    }
+}
+
 fn read_values(path: &Path) -> Vec<f64> {
     std::fs::read_to_string(path)
         .unwrap_or_default()
@@ -185,6 +239,10 @@ fn main() {
     let a = parse_args();
     if let Some((n, out)) = &a.child {
         child(&a, *n, out);
+        return;
+    }
+    if a.sphere {
+        sphere_accuracy(&a);
         return;
     }
     let exe = std::env::current_exe().expect("own path");

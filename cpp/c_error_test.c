@@ -327,6 +327,9 @@ int main(int argc, char **argv) {
         snprintf(what, sizeof what, "cancel at progress call %ld of %ld", points[i], full.calls);
         check_fail(s, ST_ERR_CANCELLED, "cancel", what);
         check(r == NULL && !c.called_after_cancel, "no report, no call after cancelling");
+        if (r != NULL && r != (st_report *)1) {
+            st_report_free(r); /* only when the check above failed */
+        }
     }
     printf("# cancellation: at most %.3f ms from the callback's return to st_recognize's\n",
            1e3 * worst);

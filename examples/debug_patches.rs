@@ -1,28 +1,42 @@
-use shape_terra::features::patches::Patches;
+//! Prints the faces, rim loops and features the feature stage finds in a mesh:
+//! `cargo run --release --example debug_patches MESH`.
+use shape_terra::features::{FeatureParams, patches::Patches, rims};
+
 fn main() {
-    let path = std::env::args().nth(1).unwrap();
-    let m = shape_terra::read_mesh(std::path::Path::new(&path)).unwrap();
-    let p = Patches::new(&m, 50.0, 12.0);
-    let mut v: Vec<_> = p.patches.iter().collect();
-    v.sort_by(|a, b| b.area.total_cmp(&a.area));
-    println!("{} patches", v.len());
-    let loops = shape_terra::features::rims::inner_loops(&m, &p);
-    for l in &loops {
+    let Some(path) = std::env::args().nth(1) else {
+        eprintln!("usage: debug_patches MESH");
+        std::process::exit(2);
+    };
+    let m = match shape_terra::read_mesh(std::path::Path::new(&path)) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    };
+    let fp = FeatureParams::default();
+    let p = Patches::new(&m, fp.smooth_angle_deg, fp.planar_tolerance_deg);
+    println!("{} faces", p.patches.len());
+    for (i, q) in p.patches.iter().enumerate() {
         println!(
-            "inner loop on patch {} ({} edges)",
-            l.patch,
-            l.halfedges.len()
-        );
-    }
-    let f = shape_terra::features::rims::find(&m, &p, &Default::default(), m.area());
-    println!("{} features", f.len());
-    for q in v.iter().take(12) {
-        println!(
-            "area {:8.2} tris {:5} planar {} n {:?}",
+            "face {i}: area {:.2}, {} triangles, planar {}, normal {:?}",
             q.area,
             q.triangles.len(),
             q.planar,
             q.normal.map(|x| (x * 1000.0).round() / 1000.0)
+        );
+    }
+    for l in rims::inner_loops(&m, &p) {
+        println!("rim loop on face {} ({} edges)", l.patch, l.halfedges.len());
+    }
+    for f in rims::find(&m, &p, &fp, m.area()) {
+        println!(
+            "{:?} through {} height {:.4} profile {} ({} vertices)",
+            f.kind,
+            f.through,
+            f.height,
+            f.profile.shape,
+            f.vertices.len()
         );
     }
 }

@@ -115,7 +115,7 @@ impl Default for SpectrumParams {
 #[derive(Clone, Debug, Default)]
 #[non_exhaustive]
 pub struct SolveInfo {
-    /// Lanczos restarts (0 for a dense solve).
+    /// Rayleigh-Ritz cycles of the Lanczos method, i.e. restarts + 1 (0 for a dense solve).
     pub iterations: usize,
     /// Sparse Cholesky factorisations (numeric) performed.
     pub factorizations: usize,
@@ -746,7 +746,6 @@ impl Lanczos {
                 .collect();
             iterations += 1;
             let remaining = nev - nlock;
-            let vact = v.as_ref().subcols(o, na);
             // Candidates to lock: the leading run accepted by the estimate, then confirmed by
             // the true residual.
             let cand = est
@@ -761,26 +760,18 @@ impl Lanczos {
             // Ritz vectors to form: the kept ones, the lock candidates, and (for the early exit)
             // all the still wanted ones.
             let kk = keep.max(cand).max(remaining.min(na));
-            let mut kept = Mat::<f64>::zeros(n, kk);
-            matmul(
-                kept.as_mut(),
-                Accum::Replace,
-                vact,
-                s.as_ref().subcols(0, kk),
-                1.0,
-                par,
-            );
+            // In place, panel by panel: no second n x kk buffer.
+            let vact = v.as_mut().subcols_mut(o, na);
+            rotate_in_place(vact, s.as_ref().subcols(0, kk), self.threads);
             let mut lock = 0;
             if cand > 0 {
-                let res = check(kept.as_ref().subcols(0, cand), &theta[..cand]);
+                let res = check(v.as_ref().subcols(o, cand), &theta[..cand]);
                 lock = res.iter().take_while(|x| **x <= self.tol).count();
                 if lock < cand {
                     let worst = res[lock];
                     est_tol = (est_tol * 0.5).min(est_tol * self.tol / worst).max(1e-15);
                 }
             }
-            v.as_mut().subcols_mut(o, kk).copy_from(&kept);
-            drop(kept);
             locked_theta.extend_from_slice(&theta[..lock]);
             nlock += lock;
             let done = nlock >= nev;
@@ -900,6 +891,46 @@ fn subtract_product(w: MatMut<'_, f64>, v: MatRef<'_, f64>, h: MatRef<'_, f64>, 
             scope.spawn(move || part(wa, va));
             rest_w = wb;
             rest_v = vb;
+        }
+    });
+}
+
+/// `V[:, 0..k] <- V S` for `V` of `n x m` and `S` of `m x k` (`k <= m`), one panel of rows at
+/// a time (each panel's product goes through a small buffer), rows split over `threads`.
+fn rotate_in_place(v: MatMut<'_, f64>, s: MatRef<'_, f64>, threads: usize) {
+    let (n, k) = (v.nrows(), s.ncols());
+    let part = |mut v: MatMut<'_, f64>| {
+        let rows = v.nrows();
+        let mut buf = Mat::<f64>::zeros(PANEL.min(rows), k);
+        let mut r = 0;
+        while r < rows {
+            let c = PANEL.min(rows - r);
+            let mut out = buf.as_mut().subrows_mut(0, c);
+            matmul(
+                out.rb_mut(),
+                Accum::Replace,
+                v.rb().subrows(r, c),
+                s,
+                1.0,
+                Par::Seq,
+            );
+            v.rb_mut().submatrix_mut(r, 0, c, k).copy_from(out.rb());
+            r += c;
+        }
+    };
+    let threads = threads.clamp(1, n.div_ceil(PANEL).max(1));
+    if threads == 1 {
+        part(v);
+        return;
+    }
+    let step = n.div_ceil(threads);
+    std::thread::scope(|scope| {
+        let mut rest = v;
+        for _ in 0..threads {
+            let c = step.min(rest.nrows());
+            let (a, b) = rest.split_at_row_mut(c);
+            scope.spawn(move || part(a));
+            rest = b;
         }
     });
 }

@@ -709,20 +709,17 @@ fn the_harness_reports_unreadable_files_and_library_errors() {
     let dir = scratch("harness_errors");
     let o = run(Command::new(harness()).arg(dir.join("missing.obj")));
     assert_eq!(o.status.code(), Some(2), "{o:?}");
-    // OpenMesh reads a NaN coordinate; the library refuses it with a message.
-    let nan = dir.join("nan.off");
-    std::fs::write(&nan, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 nan 0\n3 0 1 2\n").unwrap();
-    let o = run(Command::new(harness()).arg(&nan).arg("--quiet"));
+    // A file whose faces name missing vertices: OpenMesh skips those faces, and the library
+    // refuses the empty mesh that is left (ST_ERR_INVALID_MESH = 4) with a message.
+    let bad = dir.join("bad_faces.off");
+    std::fs::write(&bad, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n").unwrap();
+    let o = run(Command::new(harness()).arg(&bad).arg("--quiet"));
     let err = String::from_utf8_lossy(&o.stderr);
-    if o.status.code() == Some(3) {
-        assert!(
-            err.contains("status 4") && err.contains("non-finite"),
-            "{err}"
-        );
-    } else {
-        // This OpenMesh build refuses the file itself.
-        assert_eq!(o.status.code(), Some(2), "{err}");
-    }
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("status 4") && err.contains("no triangles"),
+        "{err}"
+    );
     let o = run(Command::new(harness())
         .arg(small_obj())
         .args(["--eigenpairs", "0"]));

@@ -9,7 +9,9 @@ use shape_terra::spectrum::{SpectrumParams, smallest_eigenpairs};
 use std::path::PathBuf;
 
 fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(name)
 }
 
 /// The mesh, its retention value and the truth features' (kind, sorted vertices).

@@ -200,7 +200,11 @@ fn nastran_small_large_and_free_field_are_equivalent() {
 fn tolerance_weld_merges_a_rounded_corner() {
     let path = data("box_rounded.stl");
     let exact = read_mesh(&path).unwrap();
-    assert_eq!(exact.n_vertices(), 9, "exact weld keeps the moved corner apart");
+    assert_eq!(
+        exact.n_vertices(),
+        9,
+        "exact weld keeps the moved corner apart"
+    );
     let welded = read_mesh_with(&path, &ReadOptions::with_weld_tolerance(1e-6)).unwrap();
     let expected = the_box();
     assert_eq!(welded.triangles, expected.triangles);
@@ -219,7 +223,10 @@ fn errors_name_the_file_and_the_line() {
     let e = read_mesh(&path).unwrap_err();
     let text = e.to_string();
     assert!(text.starts_with(&path.display().to_string()), "{text}");
-    assert!(text.contains(": line 23: vertex index 0 is invalid"), "{text}");
+    assert!(
+        text.contains(": line 23: vertex index 0 is invalid"),
+        "{text}"
+    );
     let missing = read_mesh(&malformed_path("no_such_file.stl")).unwrap_err();
     assert!(matches!(missing, ReadError::Io { .. }));
 }

@@ -9,7 +9,14 @@ fuzz_target!(|data: &[u8]| {
     let Some((&pick, bytes)) = data.split_first() else {
         return;
     };
-    let ext = [None, Some("stl"), Some("ply"), Some("obj"), Some("off"), Some("dat")];
+    let ext = [
+        None,
+        Some("stl"),
+        Some("ply"),
+        Some("obj"),
+        Some("off"),
+        Some("dat"),
+    ];
     if let Ok(mesh) = parse_mesh(bytes, ext[pick as usize % ext.len()]) {
         let n = mesh.positions.len();
         assert!(mesh.triangles.iter().flatten().all(|&i| (i as usize) < n));

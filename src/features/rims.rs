@@ -65,10 +65,6 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
         }
         let patch = &patches.patches[p];
         let (u, v) = plane_basis(patch.normal);
-        let mut by_tail: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
-        for &h in hs {
-            by_tail.entry(endpoints(mesh, h).0).or_default().push(h);
-        }
         let mut used: BTreeSet<u32> = BTreeSet::new();
         for &start in hs {
             if used.contains(&start) {
@@ -76,26 +72,21 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
             }
             let mut lp = vec![start];
             used.insert(start);
-            let first = endpoints(mesh, start).0;
             let mut cur = start;
             let mut closed = false;
-            loop {
-                let head = endpoints(mesh, cur).1;
-                if head == first {
+            // The next border halfedge is found by turning around the head vertex inside the
+            // patch (across its interior edges), which stays right where the border touches
+            // itself at a vertex (a pinch), unlike matching tails.
+            while let Some(n) = next_border(patches, cur) {
+                if n == start {
                     closed = true;
                     break;
                 }
-                let next = by_tail
-                    .get(&head)
-                    .and_then(|c| c.iter().find(|h| !used.contains(h)).copied());
-                match next {
-                    Some(n) => {
-                        used.insert(n);
-                        lp.push(n);
-                        cur = n;
-                    }
-                    None => break,
+                if !used.insert(n) {
+                    break;
                 }
+                lp.push(n);
+                cur = n;
             }
             if !closed || lp.len() < 3 {
                 continue;
@@ -118,6 +109,21 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
         }
     }
     out
+}
+
+/// The border halfedge of the same patch that follows border halfedge `h`: turn around `h`'s
+/// head inside the patch until a border edge is met. `None` if the fan does not close (a
+/// non-manifold vertex).
+fn next_border(patches: &Patches, h: u32) -> Option<u32> {
+    let next = |h: u32| if h % 3 == 2 { h - 2 } else { h + 1 };
+    let mut g = next(h);
+    for _ in 0..10_000 {
+        if patches.is_patch_border(g) {
+            return Some(g);
+        }
+        g = next(patches.halfedges.twin[g as usize]);
+    }
+    None
 }
 
 /// Finds every rim-bounded feature of `mesh`. `part_area` is the area of the whole part (of

@@ -178,3 +178,37 @@ pub fn prepare(path: &Path, mesh: &Mesh) -> Result<Prepared, CliError> {
 pub fn read(path: &Path) -> Result<Mesh, CliError> {
     Ok(shape_terra::read_mesh(path)?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overwrite_is_refused_through_links_and_other_spellings() {
+        let dir =
+            std::env::temp_dir().join(format!("shape-terra-overwrite-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let input = dir.join("part.obj");
+        std::fs::write(&input, "v 0 0 0\n").unwrap();
+        let refused = |out: &Path| {
+            matches!(
+                refuse_overwrite(&input, out),
+                Err(CliError::Overwrite { .. })
+            )
+        };
+        assert!(refused(&input));
+        assert!(refused(&dir.join("sub").join("..").join("part.obj")));
+        #[cfg(unix)]
+        {
+            std::fs::hard_link(&input, dir.join("hard.obj")).unwrap();
+            std::os::unix::fs::symlink(&input, dir.join("soft.obj")).unwrap();
+            assert!(refused(&dir.join("hard.obj")));
+            assert!(refused(&dir.join("soft.obj")));
+        }
+        assert!(!refused(&dir.join("part.ply")));
+        assert!(!refused(&dir.join("sub").join("part.obj")));
+        assert!(!refused(Path::new("-")));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

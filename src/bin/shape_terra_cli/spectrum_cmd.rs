@@ -73,7 +73,7 @@ pub fn run(args: &SpectrumArgs, bars: &mut Bars) -> Result<(), CliError> {
         );
     }
     let Some(out) = &args.json else {
-        let text: String = s.values.iter().map(|v| format!("{v}\n")).collect();
+        let text: String = s.values.iter().map(|v| format!("{v:.12e}\n")).collect();
         return print_stdout(&text);
     };
     let info = &s.info;

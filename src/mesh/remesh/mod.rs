@@ -566,7 +566,7 @@ impl Remesher {
     /// keep moving to new slots as their other edges are split.)
     fn split_long(&mut self) -> usize {
         let mut total = 0;
-        let mut cand: Vec<(f64, u32, u32)> = Vec::new();
+        let mut cand: Vec<(f64, u32, u32, u32)> = Vec::new();
         loop {
             cand.clear();
             for h in 0..self.w.twin.len() as u32 {
@@ -576,15 +576,21 @@ impl Remesher {
                 let t = self.w.twin[h as usize];
                 let l2 = self.w.len2(h);
                 if (t == NONE || h < t) && l2 > self.hi2 {
-                    cand.push((l2, self.w.org(h), self.w.dst(h)));
+                    cand.push((l2, h, self.w.org(h), self.w.dst(h)));
                 }
             }
             if cand.is_empty() {
                 break;
             }
             cand.sort_unstable_by(|x, y| y.0.total_cmp(&x.0));
-            for &(_, a, b) in &cand {
-                let Some(h) = self.w.find_edge(a, b, &mut self.ring) else {
+            for &(_, h0, a, b) in &cand {
+                // The recorded halfedge, unless a split has reused its slot since.
+                let w = &self.w;
+                let h = if w.falive[face(h0) as usize] && w.org(h0) == a && w.dst(h0) == b {
+                    h0
+                } else if let Some(h) = w.find_edge(a, b, &mut self.ring) {
+                    h
+                } else {
                     continue;
                 };
                 if self.w.len2(h) <= self.hi2 {
@@ -775,10 +781,6 @@ impl Remesher {
                 if c == d {
                     continue;
                 }
-                w.neighbours(c, &mut self.ring, &mut self.nb);
-                if self.nb.contains(&d) {
-                    continue;
-                }
                 let mut dev_before = 0;
                 let mut dev_after = 0;
                 let mut ok = true;
@@ -795,6 +797,10 @@ impl Remesher {
                     continue;
                 }
                 let w = &self.w;
+                w.neighbours(c, &mut self.ring, &mut self.nb);
+                if self.nb.contains(&d) {
+                    continue;
+                }
                 let (pa, pb, pc, pd) = (w.p(a), w.p(b), w.p(c), w.p(d));
                 let old = add(area_vec(pa, pb, pc), area_vec(pb, pa, pd));
                 let n1 = area_vec(pc, pa, pd);

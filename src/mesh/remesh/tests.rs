@@ -423,6 +423,32 @@ fn uniform_icosphere_changes_little() {
 }
 
 #[test]
+fn coarsening_maps_removed_input_vertices_nearby() {
+    let input = primitives::icosphere(1.0, 3);
+    let lens0 = edge_lengths(&input);
+    let l = 2.0 * lens0.iter().sum::<f64>() / lens0.len() as f64;
+    let r = remesh(&input, &params(l)).unwrap();
+    let m = &r.mesh;
+    assert_eq!(assert_closed_manifold(m), 2);
+    // Doubling the edge length quarters the vertex count.
+    let ratio = m.n_vertices() as f64 / input.n_vertices() as f64;
+    assert!((0.15..0.4).contains(&ratio), "ratio {ratio}");
+    assert!(max_distance_to(m, &input) <= 1e-12);
+    for i in 0..input.n_vertices() {
+        let o = r.input_to_output[i] as usize;
+        let d = norm(sub(m.positions[o], input.positions[i]));
+        assert!(d <= 1.5 * l, "input vertex {i} maps {d} away (L = {l})");
+    }
+    assert!(matches!(
+        r.region_to_output(&[input.n_vertices() as u32]),
+        Err(RemeshError::VertexOutOfRange { .. })
+    ));
+    // The whole input spans the whole output.
+    let all: Vec<u32> = (0..input.n_vertices() as u32).collect();
+    assert_eq!(r.region_to_output(&all).unwrap().len(), m.n_vertices());
+}
+
+#[test]
 fn rigid_motion_gives_the_same_statistics() {
     let input = block_with_two_pockets();
     let base = remesh(&input, &params(0.2)).unwrap();
