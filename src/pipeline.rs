@@ -472,9 +472,16 @@ fn heat_stages(
         sp.k = params.eigenpairs.min(sub.n_vertices());
         sp.seed = params.seed;
         let base = c as f64 / n_comp as f64;
-        let spectrum = match smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &sp, &mut |f| {
-            progress.update("eigen", base + f / n_comp as f64)
-        }) {
+        // A stop asked for at any progress call counts, also at the solver's last one.
+        let mut stop = false;
+        let solved = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &sp, &mut |f| {
+            stop |= !progress.update("eigen", base + f / n_comp as f64);
+            !stop
+        });
+        if stop {
+            return Err(Error::Cancelled);
+        }
+        let spectrum = match solved {
             Ok(s) => s,
             Err(SpectrumError::Cancelled) => return Err(Error::Cancelled),
             Err(SpectrumError::NotConverged { partial, .. }) if partial.converged > 0 => {
