@@ -242,7 +242,7 @@ struct IntrinsicMesh {
     length: Vec<f64>,
 }
 
-const NONE: u32 = u32::MAX;
+const NONE: u32 = crate::mesh::halfedges::NO_TWIN;
 
 impl IntrinsicMesh {
     fn new(mesh: &Mesh) -> Self {
@@ -256,32 +256,9 @@ impl IntrinsicMesh {
                 length.push(norm(sub(p[(k + 1) % 3], p[k])));
             }
         }
-        // Pair halfedges (a -> b) with (b -> a); an edge with any other count stays unpaired.
-        let mut keyed: Vec<(u32, u32, u32)> = (0..nh as u32)
-            .map(|h| {
-                let a = tail[h as usize];
-                let b = tail[next(h) as usize];
-                (a.min(b), a.max(b), h)
-            })
-            .collect();
-        keyed.sort_unstable();
-        let mut twin = vec![NONE; nh];
-        let mut i = 0;
-        while i < keyed.len() {
-            let mut j = i + 1;
-            while j < keyed.len() && keyed[j].0 == keyed[i].0 && keyed[j].1 == keyed[i].1 {
-                j += 1;
-            }
-            if j - i == 2 {
-                let (h1, h2) = (keyed[i].2, keyed[i + 1].2);
-                // Opposite orientation only: a consistently oriented manifold edge.
-                if tail[h1 as usize] != tail[h2 as usize] {
-                    twin[h1 as usize] = h2;
-                    twin[h2 as usize] = h1;
-                }
-            }
-            i = j;
-        }
+        // Pair halfedges (a -> b) with (b -> a) of consistently oriented manifold edges; any
+        // other edge stays unpaired and is never flipped.
+        let twin = crate::mesh::halfedges::Halfedges::new(mesh).twin;
         Self { tail, twin, length }
     }
 

@@ -1,8 +1,8 @@
 //! Integration tests, compiled as one binary: one submodule per area.
-mod io;
-mod filtering;
-mod ffi;
 mod cli;
 #[cfg(feature = "cxx-checks")]
 mod cxx_checks;
+mod ffi;
+mod filtering;
+mod io;
 mod recognize;

@@ -7,63 +7,7 @@
 
 use crate::mesh::{Mesh, add, dot, normalize, scale};
 
-/// Halfedge `3 f + k` runs from corner `k` to corner `k + 1` of triangle `f`.
-pub const NO_TWIN: u32 = u32::MAX;
-
-/// Triangle connectivity across edges.
-#[derive(Debug, Clone)]
-pub struct Halfedges {
-    /// Twin halfedge, or [`NO_TWIN`] on boundary and non-manifold edges.
-    pub twin: Vec<u32>,
-}
-
-impl Halfedges {
-    /// Pairs the halfedges of `mesh`.
-    pub fn new(mesh: &Mesh) -> Self {
-        let nh = 3 * mesh.n_faces();
-        let mut keyed: Vec<(u32, u32, u32)> = (0..nh as u32)
-            .map(|h| {
-                let (a, b) = endpoints(mesh, h);
-                (a.min(b), a.max(b), h)
-            })
-            .collect();
-        keyed.sort_unstable();
-        let mut twin = vec![NO_TWIN; nh];
-        let mut i = 0;
-        while i < keyed.len() {
-            let mut j = i + 1;
-            while j < keyed.len() && keyed[j].0 == keyed[i].0 && keyed[j].1 == keyed[i].1 {
-                j += 1;
-            }
-            if j - i == 2 {
-                let (h1, h2) = (keyed[i].2, keyed[i + 1].2);
-                if endpoints(mesh, h1).0 != endpoints(mesh, h2).0 {
-                    twin[h1 as usize] = h2;
-                    twin[h2 as usize] = h1;
-                }
-            }
-            i = j;
-        }
-        Self { twin }
-    }
-}
-
-/// Tail and head vertex of halfedge `h`.
-#[inline]
-pub fn endpoints(mesh: &Mesh, h: u32) -> (u32, u32) {
-    let f = (h / 3) as usize;
-    let k = (h % 3) as usize;
-    let t = mesh.triangles[f];
-    (t[k], t[(k + 1) % 3])
-}
-
-/// The vertex of `h`'s triangle opposite `h`.
-#[inline]
-pub fn opposite(mesh: &Mesh, h: u32) -> u32 {
-    let f = (h / 3) as usize;
-    let k = (h % 3) as usize;
-    mesh.triangles[f][(k + 2) % 3]
-}
+pub use crate::mesh::halfedges::{Halfedges, NO_TWIN, endpoints, opposite};
 
 /// One face of the part.
 #[derive(Debug, Clone)]

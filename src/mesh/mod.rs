@@ -5,6 +5,7 @@
 //! spectrum stage can handle) and positions are `f64` in the input's own units.
 
 pub mod adjacency;
+pub mod halfedges;
 pub mod primitives;
 pub mod remesh;
 pub mod validate;
