@@ -773,6 +773,10 @@ fn the_c_programs_run_clean_under_valgrind() {
         fixture.as_os_str(),
         "--eigenpairs".as_ref(),
         "20".as_ref(),
+        // Unrefined: valgrind runs the whole pipeline ~50 times slower, and the refined copy of
+        // even a small part takes it minutes.
+        "--refine".as_ref(),
+        "never".as_ref(),
     ]);
     assert!(
         o.status.success(),

@@ -118,7 +118,7 @@ fn each_truth(variant: &str, mut f: impl FnMut(&Path, &serde_json::Value)) -> us
 
 /// Every fixture of `variant` is recognized; at least `min_profile` of the profiles have the
 /// true shape (the figure measured when the test was written, in the README's table).
-fn run_variant(variant: &str, min_profile: f64) {
+fn run_variant(variant: &str, min_profile: f64, min_parts: usize) {
     let (mut found, mut total) = (0, 0);
     let n = each_truth(variant, |mesh, t| {
         let m = read_mesh(mesh).unwrap();
@@ -126,29 +126,36 @@ fn run_variant(variant: &str, min_profile: f64) {
         found += assert_matches(&r, t, &mesh.display().to_string());
         total += t["features"].as_array().unwrap().len();
     });
-    assert!(n >= 10, "only {n} fixtures of variant {variant}");
+    assert!(n >= min_parts, "only {n} fixtures of variant {variant}");
     let share = found as f64 / total as f64;
     assert!(share >= min_profile, "{variant}: profile accuracy {share}");
 }
 
 #[test]
 fn every_uniform_2mm_fixture_is_recognized() {
-    run_variant("uniform2", 1.0);
+    run_variant("uniform2", 1.0, 10);
 }
 
 #[test]
 fn every_raw_cad_tessellation_is_recognized() {
-    run_variant("raw", 1.0);
+    run_variant("raw", 1.0, 10);
+}
+
+/// 15-17k vertices each; `plate_mix` caught a through hole dropped from both ends when the
+/// float32 host normals carried 1e-6 components of the same sign.
+#[test]
+fn every_uniform_1mm_fixture_is_recognized() {
+    run_variant("uniform1", 0.85, 3);
 }
 
 #[test]
 fn every_noisy_fixture_is_recognized() {
-    run_variant("noisy", 0.85);
+    run_variant("noisy", 0.85, 10);
 }
 
 #[test]
 fn every_openscad_stl_is_recognized() {
-    run_variant("scad", 1.0);
+    run_variant("scad", 1.0, 10);
 }
 
 #[test]

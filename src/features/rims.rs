@@ -305,9 +305,12 @@ pub fn find(
     found
 }
 
-/// Whether `n`'s first component larger than 1e-6 in magnitude is positive.
+/// Whether `n` points to the positive side of a fixed generic direction: of two opposite
+/// normals exactly one is canonical (unless `n` is orthogonal to that direction, which no
+/// axis-aligned or 45-degree face is). Earlier, "first component above 1e-6 positive" failed
+/// on float32 meshes, whose face normals carry components of 1e-6 of either sign.
 pub fn canonical(n: [f64; 3]) -> bool {
-    n.iter().find(|c| c.abs() > 1e-6).is_none_or(|&c| c > 0.0)
+    dot(n, [0.5773, 0.5774, 0.5775]) > 0.0
 }
 
 /// Height of a feature: the distance from the host plane to its cap, the planar face of the
@@ -358,4 +361,24 @@ fn cap_height(
         }
     }
     best.unwrap_or_else(|| offsets.iter().map(|o| sign * o).fold(0.0, f64::max))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exactly_one_of_two_opposite_normals_is_canonical() {
+        for n in [
+            [-2e-6, 3e-7, 1.0],
+            [2e-6, -3e-7, 1.0],
+            [0.0, 0.0, 1.0],
+            [0.70710678, 0.70710678, 0.0],
+            [0.70710678, -0.70710678, 0.0],
+            [0.3, -0.4, 0.866],
+        ] {
+            let m = [-n[0], -n[1], -n[2]];
+            assert_ne!(canonical(n), canonical(m), "{n:?}");
+        }
+    }
 }
