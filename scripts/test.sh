@@ -17,9 +17,12 @@ if [ -z "${SKIP_INSTALL:-}" ]; then
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq -o DPkg::Lock::Timeout=900 \
     freecad openscad libopenmesh-dev libcgal-dev pkg-config cmake g++ valgrind \
-    xvfb xauth python3-pytest python3-numpy libgl1 libglib2.0-0 >/dev/null
+    xvfb xauth python3-pytest python3-numpy libgl1 libglx0 libopengl0 libglib2.0-0 \
+    libfontconfig1 libfreetype6 libx11-6 libxcb1 libpng16-16 >/dev/null
   log "install python packages"
   python3 -m pip install --quiet --disable-pip-version-check numpy scipy pymeshlab pytest
+  log "install cbindgen (generates the C header)"
+  command -v cbindgen >/dev/null || cargo install cbindgen --version 0.29.4 --locked --quiet
 fi
 
 log "build"
@@ -27,6 +30,9 @@ cargo build --release --locked
 
 log "cargo test"
 cargo test --release --locked
+
+log "cross-checks against OpenMesh and CGAL (cxx)"
+cargo test --release --locked --features cxx-checks --test main cxx_checks
 
 log "header drift"
 scripts/gen_header.sh
