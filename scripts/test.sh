@@ -9,7 +9,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export DEBIAN_FRONTEND=noninteractive
-log() { printf '\n== %s\n' "$*"; }
+steps=0
+log() { [ -z "${started:-}" ] || steps=$((steps + 1)); started=1; printf '\n== %s\n' "$*"; }
 
 if [ -z "${SKIP_INSTALL:-}" ]; then
   log "install system packages"
@@ -29,7 +30,8 @@ log "build"
 cargo build --release --locked
 
 log "cargo test"
-cargo test --release --locked
+# (no doc tests: the crate's examples are its tests and benches)
+cargo test --release --locked --lib --bins --tests
 
 log "cross-checks against OpenMesh and CGAL (cxx)"
 cargo test --release --locked --features cxx-checks --test main cxx_checks
@@ -52,3 +54,5 @@ log "FreeCAD add-on"
 scripts/freecad_tests.sh
 
 log "all tests passed"
+# The closing line CI reads: every step above passed (set -e stops at the first failure).
+echo "steps: $steps passed, 0 failed"
