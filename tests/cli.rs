@@ -614,3 +614,26 @@ fn help_shows_the_defaults_of_the_parameters() {
         assert!(help.contains(d), "missing {d} in\n{help}");
     }
 }
+
+#[test]
+fn weld_merges_vertices_within_the_tolerance_only() {
+    let dir = scratch("weld");
+    let path = dir.join("soup.obj");
+    // Two triangles of a unit square whose shared corners differ by 1e-7.
+    std::fs::write(
+        &path,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1.0000001 0 0\nv 1 1 0\nv 0 1.0000001 0\nf 1 2 3\nf 4 5 6\n",
+    )
+    .unwrap();
+    let count = |extra: &[&str]| {
+        let mut args = extra.to_vec();
+        args.extend(["info", p(&path), "--json", "-"]);
+        json(&ok(run(&args)))["vertices"].as_u64().unwrap()
+    };
+    assert_eq!(count(&[]), 6);
+    assert_eq!(count(&["--weld", "1e-6"]), 4);
+    assert_eq!(count(&["--weld", "1e-8"]), 6);
+    let o = run(&["--weld=-1", "info", p(&path)]);
+    assert!(!o.status.success());
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+}

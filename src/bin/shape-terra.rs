@@ -34,6 +34,10 @@ struct Cli {
     /// No progress bars (they are also off when standard error is not a terminal).
     #[arg(long, short, global = true)]
     quiet: bool,
+    /// Also merge vertices closer than this distance (mesh units) after reading, for triangle
+    /// soups written with rounding [default: none; STL is always welded by exact equality].
+    #[arg(long, global = true, value_name = "TOL")]
+    weld: Option<f64>,
     #[command(subcommand)]
     command: Command,
 }
@@ -69,6 +73,7 @@ fn main() -> ExitCode {
         );
     }));
     let cli = Cli::parse();
+    let _ = common::WELD.set(cli.weld);
     let mut progress = bars::Bars::new(cli.quiet);
     let result = match &cli.command {
         Command::Info(a) => info::run(a),

@@ -176,8 +176,13 @@ pub fn prepare(path: &Path, mesh: &Mesh) -> Result<Prepared, CliError> {
 
 /// Reads the mesh in `path` (any supported format).
 pub fn read(path: &Path) -> Result<Mesh, CliError> {
-    Ok(shape_terra::read_mesh(path)?)
+    let mut options = shape_terra::io::ReadOptions::default();
+    options.weld_tolerance = WELD.get().copied().flatten();
+    Ok(shape_terra::io::read_mesh_with(path, &options)?)
 }
+
+/// The global `--weld` tolerance, set once by `main` before any command runs.
+pub static WELD: std::sync::OnceLock<Option<f64>> = std::sync::OnceLock::new();
 
 #[cfg(test)]
 mod tests {
