@@ -145,12 +145,12 @@ fn every_raw_cad_tessellation_is_recognized() {
 /// float32 host normals carried 1e-6 components of the same sign.
 #[test]
 fn every_uniform_1mm_fixture_is_recognized() {
-    run_variant("uniform1", 0.85, 3);
+    run_variant("uniform1", 1.0, 3);
 }
 
 #[test]
 fn every_noisy_fixture_is_recognized() {
-    run_variant("noisy", 0.85, 10);
+    run_variant("noisy", 0.95, 10);
 }
 
 #[test]
