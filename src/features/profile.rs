@@ -350,6 +350,16 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
 mod tests {
     use super::*;
 
+    /// The corners of a 20 x 15 L with arms 6 wide, counter-clockwise.
+    const L_PROFILE: [[f64; 2]; 6] = [
+        [0.0, 0.0],
+        [20.0, 0.0],
+        [20.0, 6.0],
+        [6.0, 6.0],
+        [6.0, 15.0],
+        [0.0, 15.0],
+    ];
+
     fn resample(corners: &[[f64; 2]], step: f64) -> Vec<[f64; 2]> {
         let mut out = Vec::new();
         for i in 0..corners.len() {
@@ -435,14 +445,7 @@ mod tests {
         let pr = classify(&pent);
         assert_eq!(pr.shape, "polygon");
         assert_eq!(pr.dimensions["sides"], 5.0);
-        let l = [
-            [0.0, 0.0],
-            [20.0, 0.0],
-            [20.0, 6.0],
-            [6.0, 6.0],
-            [6.0, 15.0],
-            [0.0, 15.0],
-        ];
+        let l = L_PROFILE;
         assert_eq!(classify(&l).shape, "L");
     }
 
@@ -457,14 +460,7 @@ mod tests {
         let pr = classify(&resample(&hex, 1.5));
         assert_eq!(pr.shape, "hexagon");
         assert!((pr.dimensions["side"] - 6.0).abs() < 1e-9);
-        let l = [
-            [0.0, 0.0],
-            [20.0, 0.0],
-            [20.0, 6.0],
-            [6.0, 6.0],
-            [6.0, 15.0],
-            [0.0, 15.0],
-        ];
+        let l = L_PROFILE;
         let pr = classify(&resample(&l, 2.0));
         assert_eq!(pr.shape, "L");
         assert!((pr.area - (20.0 * 6.0 + 6.0 * 9.0)).abs() < 1e-9);
