@@ -26,33 +26,42 @@ if [ -z "${SKIP_INSTALL:-}" ]; then
   command -v cbindgen >/dev/null || cargo install cbindgen --version 0.29.4 --locked --quiet
 fi
 
+# Each step below runs even when an earlier one failed (except that nothing runs without a
+# build), so one CI log shows every failure; the script exits 1 if any failed.
+failed=()
+passed=0
+step() {
+  local name="$1"; shift
+  printf '\n== %s\n' "$name"
+  local t0=$SECONDS
+  if "$@"; then
+    passed=$((passed + 1)); printf -- '-- %s: ok (%d s)\n' "$name" $((SECONDS - t0))
+  else
+    failed+=("$name"); printf -- '-- %s: FAILED (%d s)\n' "$name" $((SECONDS - t0))
+  fi
+}
+
 log "build"
 cargo build --release --locked
 
-log "cargo test"
 # (no doc tests: the crate's examples are its tests and benches)
-cargo test --release --locked --lib --bins --tests
-
-log "cross-checks against OpenMesh and CGAL (cxx)"
-cargo test --release --locked --features cxx-checks --test main cxx_checks
-
-log "header drift"
-scripts/gen_header.sh
-git diff --exit-code -- include/shape_terra.h
-
-log "fixtures regenerate and match"
-scripts/fixtures/check.sh
-
-log "recognition floor (F1 on every variant)"
-python3 scripts/eval.py --min-f1 0.95 --variants uniform2,raw,noisy,scad \
+step "cargo test" cargo test --release --locked --lib --bins --tests
+step "cross-checks against OpenMesh and CGAL (cxx)" \
+  cargo test --release --locked --features cxx-checks --test main cxx_checks
+header_drift() { scripts/gen_header.sh && git diff --exit-code -- include/shape_terra.h; }
+step "header drift" header_drift
+step "fixtures regenerate and match" scripts/fixtures/check.sh
+step "recognition floor (F1 on every variant)" \
+  python3 scripts/eval.py --min-f1 0.95 --variants uniform2,raw,noisy,scad \
   --families block_top,nested,through,rotated
+step "Python: MeshLab reads our PLY, the fixture check" python3 -m pytest -q tests/python
+step "FreeCAD add-on" scripts/freecad_tests.sh
 
-log "MeshLab reads the heat PLY"
-python3 -m pytest -q tests/python
-
-log "FreeCAD add-on"
-scripts/freecad_tests.sh
-
+steps=$((steps + passed))
+if [ ${#failed[@]} -gt 0 ]; then
+  printf '\n== FAILED:'; printf ' [%s]' "${failed[@]}"; printf '\n'
+  echo "steps: $((steps + 1)) passed, ${#failed[@]} failed"
+  exit 1
+fi
 log "all tests passed"
-# The closing line CI reads: every step above passed (set -e stops at the first failure).
 echo "steps: $steps passed, 0 failed"
