@@ -126,18 +126,31 @@ pub struct Retention {
     pub truncated_times: usize,
 }
 
-/// `H_t(x, x)` at unit area for vertex `x` (row of `phi_sq`) and time `t`.
+/// `integral_0^t H_s(x, x) ds`, term by term, from the decays `e_k = exp(-lambda_k t)`:
+/// `phi_k^2 (1 - e_k) / lambda_k`, or its series `phi_k^2 t (1 - lambda_k t / 2)` where
+/// `lambda_k t < 1e-6` (there `1 - e_k` would lose digits; above it the relative error is
+/// at most about 2e-10).
 #[inline]
-fn kernel_diag(phi_sq: &[f64], values: &[f64], t: f64) -> f64 {
+fn integral_from_decay(phi_sq: &[f64], values: &[f64], decay: &[f64], t: f64) -> f64 {
     phi_sq
         .iter()
         .zip(values)
-        .map(|(p, l)| p * (-l.max(0.0) * t).exp())
+        .zip(decay)
+        .map(|((p, &l), e)| {
+            let l = l.max(0.0);
+            let x = l * t;
+            if x < 1e-6 {
+                p * t * (1.0 - 0.5 * x)
+            } else {
+                p * (1.0 - e) / l
+            }
+        })
         .sum()
 }
 
-/// `integral_0^t H_s(x, x) ds`, term by term.
-#[inline]
+/// `integral_0^t H_s(x, x) ds`, term by term with `exp_m1` (the reference the tests hold
+/// [`integral_from_decay`] to).
+#[cfg(test)]
 fn kernel_integral(phi_sq: &[f64], values: &[f64], t: f64) -> f64 {
     phi_sq
         .iter()
@@ -213,32 +226,57 @@ pub fn retention(
     let mut level = vec![0.0; n];
     let mut value = vec![0.0; n];
     let mut never_dropped = 0;
-    let mut phi_sq = vec![0.0; k];
-    for x in 0..n {
-        for (j, p) in phi_sq.iter_mut().enumerate() {
-            let v = vectors[(x, j)];
-            *p = v * v;
-        }
-        // Retained (relative to the mean cell's share): N c_x H_t(x, x), decreasing in t.
-        let r = |t: f64| factor[x] * kernel_diag(&phi_sq, values, t);
-        let below = |i: usize| r(times[i]) < params.mu;
-        // First grid index where the retention is below mu (bisection on a monotone test).
-        let idx = if below(0) {
-            0
-        } else if !below(times.len() - 1) {
-            never_dropped += 1;
-            times.len() - 1
-        } else {
-            let (mut lo, mut hi) = (0, times.len() - 1); // !below(lo), below(hi)
-            while hi - lo > 1 {
-                let mid = (lo + hi) / 2;
-                if below(mid) { hi = mid } else { lo = mid }
+    // exp(-lambda_k t_i) for the grid times the bisections visit, computed once each: every
+    // vertex's bisection starts at the same midpoints, so a handful of rows serve most tests
+    // and the kernel becomes a dot product (0.38 s -> see the README for 17k vertices).
+    let mut decay: Vec<Option<Vec<f64>>> = vec![None; times.len()];
+    // The squared eigenvector entries of a chunk of vertices, row by row (the eigenvectors
+    // are stored by column: reading a row of them directly strides over n entries).
+    const CHUNK: usize = 512;
+    let mut sq = vec![0.0; CHUNK * k];
+    for x0 in (0..n).step_by(CHUNK) {
+        let rows = CHUNK.min(n - x0);
+        for j in 0..k {
+            let col = vectors.col(j);
+            for r in 0..rows {
+                let v = col[x0 + r];
+                sq[r * k + j] = v * v;
             }
-            hi
-        };
-        let t_i = times[idx];
-        level[x] = t_i / params.t_step;
-        value[x] = factor[x] * kernel_integral(&phi_sq, values, t_i);
+        }
+        for r in 0..rows {
+            let x = x0 + r;
+            let phi_sq = &sq[r * k..(r + 1) * k];
+            // Retained (relative to the mean cell's share): N c_x H_t(x, x), decreasing in t.
+            let mut below = |i: usize| {
+                let e = decay[i].get_or_insert_with(|| {
+                    values
+                        .iter()
+                        .map(|l| (-l.max(0.0) * times[i]).exp())
+                        .collect()
+                });
+                let h: f64 = phi_sq.iter().zip(e.iter()).map(|(p, e)| p * e).sum();
+                factor[x] * h < params.mu
+            };
+            // First grid index where the retention is below mu (bisection on a monotone test).
+            let idx = if below(0) {
+                0
+            } else if !below(times.len() - 1) {
+                never_dropped += 1;
+                times.len() - 1
+            } else {
+                let (mut lo, mut hi) = (0, times.len() - 1); // !below(lo), below(hi)
+                while hi - lo > 1 {
+                    let mid = (lo + hi) / 2;
+                    if below(mid) { hi = mid } else { lo = mid }
+                }
+                hi
+            };
+            let t_i = times[idx];
+            level[x] = t_i / params.t_step;
+            let e = decay[idx]
+                .get_or_insert_with(|| values.iter().map(|l| (-l.max(0.0) * t_i).exp()).collect());
+            value[x] = factor[x] * integral_from_decay(phi_sq, values, e, t_i);
+        }
     }
     Ok(Retention {
         level,
@@ -416,6 +454,19 @@ mod tests {
                 "vertex {x}: {} vs {want}",
                 r.level[x]
             );
+        }
+    }
+
+    #[test]
+    fn the_integral_from_decays_matches_exp_m1() {
+        // Eigenvalues from 0 (the constant mode) through tiny to large, times over the grid.
+        let values = [0.0, 1e-9, 1e-4, 0.3, 17.0, 420.0, 3700.0];
+        let phi_sq = [1.0, 0.5, 2.0, 0.25, 3.0, 0.75, 1.5];
+        for t in [1e-6, 1e-3, 0.0025, 0.1, 1.0] {
+            let decay: Vec<f64> = values.iter().map(|l: &f64| (-l * t).exp()).collect();
+            let a = integral_from_decay(&phi_sq, &values, &decay, t);
+            let b = kernel_integral(&phi_sq, &values, t);
+            assert!((a - b).abs() <= 1e-9 * b.abs(), "t = {t}: {a} vs {b}");
         }
     }
 

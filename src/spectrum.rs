@@ -103,7 +103,7 @@ impl Default for SpectrumParams {
             max_iter: 200,
             seed: 0,
             dense_below: 1500,
-            block: 32,
+            block: 16,
             subspace: 0,
             shift: -1.0,
             threads: 0,
@@ -288,7 +288,11 @@ pub fn smallest_eigenpairs(
     } else {
         info.subspace = subspace;
         info.block = block;
-        let mut op = ShiftInvert::new(stiffness, mass, info.sigma, par, block, &mut info)?;
+        let threads = match params.threads {
+            0 => std::thread::available_parallelism().map_or(1, |t| t.get()),
+            t => t,
+        };
+        let mut op = ShiftInvert::new(stiffness, mass, info.sigma, par, block, threads, &mut info)?;
         let lanczos = Lanczos {
             n,
             nev,
@@ -298,10 +302,7 @@ pub fn smallest_eigenpairs(
             max_iter: params.max_iter,
             seed: params.seed,
             par,
-            threads: match params.threads {
-                0 => std::thread::available_parallelism().map_or(1, |t| t.get()),
-                t => t,
-            },
+            threads,
         };
         let check = |y: MatRef<'_, f64>, theta: &[f64]| {
             let lambda: Vec<f64> = theta.iter().map(|t| info.sigma + 1.0 / t).collect();
@@ -452,8 +453,8 @@ struct ShiftInvert {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
     sqrt_mass: Vec<f64>,
-    par: Par,
-    stack: MemBuffer,
+    /// One scratch buffer per solving thread.
+    stacks: Vec<MemBuffer>,
     solves: usize,
     seconds: f64,
 }
@@ -465,6 +466,7 @@ impl ShiftInvert {
         sigma: f64,
         par: Par,
         block: usize,
+        threads: usize,
         info: &mut SolveInfo,
     ) -> Result<Self, SpectrumError> {
         let t0 = Instant::now();
@@ -494,15 +496,18 @@ impl ShiftInvert {
                 .map_err(|e| fail(format!("{e:?}")))?;
         }
         info.factorizations += 1;
-        let req = symbolic.solve_in_place_scratch::<f64>(block, par);
-        let stack = MemBuffer::try_new(req).map_err(|_| fail("out of memory".into()))?;
+        let threads = threads.clamp(1, block);
+        let req = symbolic.solve_in_place_scratch::<f64>(block.div_ceil(threads), Par::Seq);
+        let stacks = (0..threads)
+            .map(|_| MemBuffer::try_new(req))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| fail("out of memory".into()))?;
         info.factor_seconds += t0.elapsed().as_secs_f64();
         Ok(Self {
             symbolic,
             values,
             sqrt_mass: mass.iter().map(|m| m.sqrt()).collect(),
-            par,
-            stack,
+            stacks,
             solves: 0,
             seconds: 0.0,
         })
@@ -517,13 +522,35 @@ impl ShiftInvert {
                 x[(i, j)] *= self.sqrt_mass[i];
             }
         }
+        // Each thread solves its share of the columns sequentially. faer's own parallel
+        // triangular solve (Par::rayon) was 5.6 times slower than one sequential solve of the
+        // whole block on a 20k-vertex torus (4.4 s against 0.79 s for 1376 vectors on 2
+        // cores): its tasks are far too small for rayon's overhead.
         let llt = LltRef::new(&self.symbolic, &self.values);
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            x.rb_mut(),
-            self.par,
-            MemStack::new(&mut self.stack),
-        );
+        let per = x.ncols().div_ceil(self.stacks.len()).max(1);
+        if self.stacks.len() == 1 || x.ncols() <= per {
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                x.rb_mut(),
+                Par::Seq,
+                MemStack::new(&mut self.stacks[0]),
+            );
+        } else {
+            std::thread::scope(|scope| {
+                let mut rest = x.rb_mut();
+                for stack in self.stacks.iter_mut() {
+                    let c = per.min(rest.ncols());
+                    if c == 0 {
+                        break;
+                    }
+                    let (part, tail) = rest.split_at_col_mut(c);
+                    rest = tail;
+                    scope.spawn(move || {
+                        llt.solve_in_place_with_conj(Conj::No, part, Par::Seq, MemStack::new(stack))
+                    });
+                }
+            });
+        }
         for j in 0..x.ncols() {
             for i in 0..n {
                 x[(i, j)] *= self.sqrt_mass[i];
@@ -656,12 +683,16 @@ impl Lanczos {
             w.as_mut(),
             r.as_mut(),
             &mut rng,
+            self.threads,
             par,
         );
         v.as_mut().subcols_mut(0, b).copy_from(&w);
         let mut nlock = 0usize; // locked columns 0..nlock
         let mut locked_theta: Vec<f64> = Vec::new();
         let mut p = 0usize; // first column of the active block
+        // First column the new block couples to in exact arithmetic: the previous block, or
+        // after a restart the kept Ritz vectors (the arrow of T).
+        let mut local_from = 0usize;
         let mut filled = b; // columns of V in use
         // Threshold on the Krylov residual estimate ||r|| / theta; tightened whenever the true
         // residual check rejects a pair the estimate accepted.
@@ -674,13 +705,7 @@ impl Lanczos {
                 op.apply(w.as_mut());
                 let t0 = Instant::now();
                 let vb = v.as_ref().subcols(0, filled);
-                let mut h = Mat::<f64>::zeros(filled, b);
-                let mut h2 = Mat::<f64>::zeros(filled, b);
-                inner_product(h.as_mut(), vb, w.as_ref(), self.threads);
-                subtract_product(w.as_mut(), vb, h.as_ref(), self.threads);
-                inner_product(h2.as_mut(), vb, w.as_ref(), self.threads);
-                subtract_product(w.as_mut(), vb, h2.as_ref(), self.threads);
-                h += &h2;
+                let h = self.orthogonalize(vb, local_from, w.as_mut());
                 // Coefficients against locked vectors are dropped (they are residual-sized).
                 for j in 0..b {
                     for i in nlock..filled {
@@ -696,7 +721,7 @@ impl Lanczos {
                         t[(p + j, p + i)] = s;
                     }
                 }
-                orthonormalize_block(vb, w.as_mut(), r.as_mut(), &mut rng, par);
+                orthonormalize_block(vb, w.as_mut(), r.as_mut(), &mut rng, self.threads, par);
                 ortho += t0.elapsed().as_secs_f64();
                 if filled + b > m {
                     break;
@@ -708,6 +733,7 @@ impl Lanczos {
                         t[(p + j, filled + i)] = r[(i, j)];
                     }
                 }
+                local_from = p;
                 p = filled;
                 filled += b;
                 if !progress(0.99 * nlock as f64 / nev as f64) {
@@ -801,10 +827,56 @@ impl Lanczos {
                 }
             }
             p = o + keep;
+            local_from = o;
             filled = p + b;
             v.as_mut().subcols_mut(p, b).copy_from(&w);
             restart += t0.elapsed().as_secs_f64();
         }
+    }
+}
+
+impl Lanczos {
+    /// Orthogonalises the new block `w = Op V_p` against the basis `vb` and returns the
+    /// coefficients `h` (`vb.ncols() x b`) with `w_in = vb h + w_out`.
+    ///
+    /// In exact arithmetic `w` only has components on the columns `local_from..` (the block
+    /// recurrence: the previous and the current block, or after a restart the kept Ritz
+    /// vectors), so the first pass projects on those alone and one full classical Gram-Schmidt
+    /// pass then removes what rounding left on the rest (the full reorthogonalisation). A
+    /// third, full pass runs only when the full pass removed a sizeable part of a column
+    /// (its norm fell below `1 / sqrt 2` of what it was: the test of Daniel, Gragg, Kaufman
+    /// and Stewart), which is when one pass is not enough. Two full passes every time, as
+    /// before, cost about 1.8 times as much (measured in the README's figures) for no digit.
+    fn orthogonalize(
+        &self,
+        vb: MatRef<'_, f64>,
+        local_from: usize,
+        mut w: MatMut<'_, f64>,
+    ) -> Mat<f64> {
+        let (filled, b) = (vb.ncols(), w.ncols());
+        let mut h = Mat::<f64>::zeros(filled, b);
+        let local = vb.subcols(local_from, filled - local_from);
+        let mut h1 = Mat::<f64>::zeros(filled - local_from, b);
+        inner_product(h1.as_mut(), local, w.rb(), self.threads);
+        subtract_product(w.rb_mut(), local, h1.as_ref(), self.threads);
+        h.as_mut()
+            .subrows_mut(local_from, filled - local_from)
+            .copy_from(&h1);
+        let mut h2 = Mat::<f64>::zeros(filled, b);
+        for pass in 0..2 {
+            let before: Vec<f64> = (0..b).map(|j| w.rb().col(j).norm_l2()).collect();
+            inner_product(h2.as_mut(), vb, w.rb(), self.threads);
+            subtract_product(w.rb_mut(), vb, h2.as_ref(), self.threads);
+            h += &h2;
+            let again = (0..b).any(|j| {
+                let after = w.rb().col(j).norm_l2();
+                after < std::f64::consts::FRAC_1_SQRT_2 * before[j]
+            });
+            if pass == 1 || !again {
+                break;
+            }
+        }
+        h
     }
 }
 
@@ -935,12 +1007,80 @@ fn rotate_in_place(v: MatMut<'_, f64>, s: MatRef<'_, f64>, threads: usize) {
     });
 }
 
-/// Orthonormalises the columns of `w` (already orthogonal to `basis`) among themselves by
-/// modified Gram-Schmidt with one reorthogonalisation, writing `w_in = w_out R` into `r`.
+/// Orthonormalises the columns of `w` (already orthogonal to `basis`) among themselves,
+/// writing `w_in = w_out R` into `r` (upper triangular).
+///
+/// First by Cholesky QR twice on the column-scaled block ([`cholesky_qr2`]): three
+/// matrix-matrix passes over `w`, where modified Gram-Schmidt is `b^2` vector passes (it was
+/// 0.94 s of a 3.8 s solve at 17k vertices). When the block is too close to rank deficient
+/// for that, by [`gram_schmidt_block`].
+fn orthonormalize_block(
+    basis: MatRef<'_, f64>,
+    mut w: MatMut<'_, f64>,
+    mut r: MatMut<'_, f64>,
+    rng: &mut SplitMix,
+    threads: usize,
+    par: Par,
+) {
+    let saved = w.rb().to_owned();
+    if let Some(rr) = cholesky_qr2(w.rb_mut(), threads) {
+        r.copy_from(&rr);
+        return;
+    }
+    w.copy_from(&saved);
+    gram_schmidt_block(basis, w, r, rng, par);
+}
+
+/// Cholesky QR, twice, of `w` (`n x b`, `b` small) with its columns scaled to unit norm
+/// first: `G = W^T W = L L^T`, `W <- W L^{-T}`, repeated once (the second pass restores
+/// orthogonality to rounding level, "CholeskyQR2"). Returns `R` with `w_in = w_out R`, or
+/// `None` (leaving `w` modified) when the scaled block's Gram matrix is not safely positive
+/// definite: its condition number must stay below about `1 / sqrt(eps)` for the method to be
+/// accurate, and the test on the pivots of `L` asks for a margin below that.
+fn cholesky_qr2(mut w: MatMut<'_, f64>, threads: usize) -> Option<Mat<f64>> {
+    let b = w.ncols();
+    let norms: Vec<f64> = (0..b).map(|j| w.rb().col(j).norm_l2()).collect();
+    if norms.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+        return None;
+    }
+    let smallest = norms.iter().cloned().fold(f64::INFINITY, f64::min);
+    let largest = norms.iter().cloned().fold(0.0, f64::max);
+    if smallest < 1e-300 * largest.max(1.0) {
+        return None;
+    }
+    for (j, d) in norms.iter().enumerate() {
+        let inv = 1.0 / d;
+        for x in w.rb_mut().col_mut(j).iter_mut() {
+            *x *= inv;
+        }
+    }
+    let mut r = Mat::<f64>::from_fn(b, b, |i, j| if i == j { norms[j] } else { 0.0 });
+    for pass in 0..2 {
+        let mut g = Mat::<f64>::zeros(b, b);
+        inner_product(g.as_mut(), w.rb(), w.rb(), threads);
+        let llt = g.llt(Side::Lower).ok()?;
+        let l = llt.L();
+        // Pivots of L are the norms of the columns after projecting out the previous ones:
+        // the first pass needs them away from zero (cond(W) below ~1e6), the second pass
+        // near one.
+        let floor = if pass == 0 { 1e-6 } else { 0.5 };
+        if (0..b).any(|j| !(l[(j, j)] > floor)) {
+            return None;
+        }
+        let mut linv = Mat::<f64>::identity(b, b);
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, linv.as_mut(), Par::Seq);
+        // W <- W L^{-T};  R <- L^T R.
+        rotate_in_place(w.rb_mut(), linv.transpose(), threads);
+        r = l.transpose() * &r;
+    }
+    Some(r)
+}
+
+/// Modified Gram-Schmidt with one reorthogonalisation, writing `w_in = w_out R` into `r`.
 /// A column that vanishes (the block is rank deficient: the Krylov space has an invariant
 /// subspace) is replaced by a random vector orthogonal to `basis` and to the previous columns,
 /// with a zero in `R` so the Krylov relation stays exact.
-fn orthonormalize_block(
+fn gram_schmidt_block(
     basis: MatRef<'_, f64>,
     mut w: MatMut<'_, f64>,
     mut r: MatMut<'_, f64>,
