@@ -25,8 +25,9 @@
 //!
 //! The eigensolver is a thick-restart block Lanczos method (the symmetric form of block
 //! Krylov-Schur): the basis `V` grows by blocks of `block` vectors, each new block is
-//! orthogonalised against the whole basis with two passes of blocked classical Gram-Schmidt
-//! (matrix-matrix products, BLAS-3) and then within itself; when the basis reaches `subspace`
+//! orthogonalised against the blocks it couples to, then against the whole basis with one pass
+//! of blocked classical Gram-Schmidt (matrix-matrix products, BLAS-3; a second full pass only
+//! when the first removed much), then within itself by Cholesky QR twice; when the basis reaches `subspace`
 //! vectors the Rayleigh-Ritz problem `T = V^T Op V` is solved densely and the basis is
 //! compressed to the best `keep` Ritz vectors plus the residual block, which keeps the Krylov
 //! relation `Op V = V T + Q R E^T` exact. A block method finds eigenvalues of multiplicity up
@@ -50,12 +51,25 @@
 //!
 //! Small problems (`n <= dense_below`, or whenever the subspace would not be smaller than `n`)
 //! are solved densely: faer's self-adjoint eigendecomposition of `A`.
+//!
+//! # Nothing skipped: the inertia check
+//!
+//! A Krylov method can skip an eigenvalue (one whose multiplicity exceeds the block, or whose
+//! vector the start block barely touches) and still converge every pair it returns. After a
+//! sparse solve, [`count_below`] factorises `W - s M = L D L^T` at a point `s` in a wide gap
+//! near the top of the found eigenvalues: by Sylvester's law the negative entries of `D`
+//! count the eigenvalues below `s`, which must equal the number found there. If not, the
+//! solve is repeated with a block twice as large and another start, up to twice, and then
+//! fails with [`SpectrumError::Missed`]. The check costs one factorisation (about 0.05 to
+//! 0.1 s at 17k vertices). A test makes a block of one vector skip sphere eigenvalues and
+//! sees the retries fix it.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::reborrow::{IntoConst, Reborrow, ReborrowMut};
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
@@ -82,7 +96,9 @@ pub struct SpectrumParams {
     pub dense_below: usize,
     /// Block size of the block Lanczos method: larger than the largest eigenvalue multiplicity
     /// that must be found reliably (a sphere has 1, 3, 5, 7, ...; meshed parts rarely exceed 8).
-    /// Larger blocks also make the triangular solves and products more efficient. Default 32.
+    /// Larger blocks make the triangular solves and products more efficient but need more
+    /// vectors: 16 took 1040 solves and 3.1 s for 300 pairs of a 20k-vertex torus, 32 took
+    /// 1376 solves and 3.7 s (README). Default 16.
     pub block: usize,
     /// Largest basis size of the restarted Lanczos method; 0 picks `max(2 k, k + 4 block)`
     /// rounded up to whole blocks. Larger bases restart less but orthogonalise more. Default 0.
@@ -141,6 +157,15 @@ pub struct SolveInfo {
     pub subspace: usize,
     /// Block size of the Lanczos method (0 for a dense solve).
     pub block: usize,
+    /// Where the inertia check counted the eigenvalues below it (module docs; 0 when it did
+    /// not run: dense solve, or fewer than 2 pairs).
+    pub inertia_point: f64,
+    /// How many eigenvalues lie below [`Self::inertia_point`] by the signs of an `LDL^T`
+    /// factorisation of `W - point M`; equal to how many of the returned ones do.
+    pub inertia_count: usize,
+    /// Lanczos runs repeated (with a doubled block) because the inertia count found a
+    /// skipped eigenvalue.
+    pub retries: usize,
 }
 
 /// The smallest eigenpairs of `W phi = lambda M phi`.
@@ -188,6 +213,21 @@ pub enum SpectrumError {
         sigma: f64,
         /// What faer reported (a non-positive pivot and its index, or out of memory).
         reason: String,
+    },
+    /// The inertia count says eigenvalues were skipped, even after retries with larger
+    /// blocks (not seen on any mesh; it would take an eigenvalue of multiplicity above
+    /// `block << 2`).
+    #[error(
+        "eigensolver skipped eigenvalues: {counted} lie below {point:e} by the inertia of \
+         W - point M, but only {found} were found; raise block"
+    )]
+    Missed {
+        /// The check point.
+        point: f64,
+        /// Eigenvalues below it by the inertia count.
+        counted: usize,
+        /// Eigenvalues below it found by the solver.
+        found: usize,
     },
     /// The progress callback asked to stop.
     #[error("eigensolver cancelled")]
@@ -286,37 +326,77 @@ pub fn smallest_eigenpairs(
         let (v, x) = dense_smallest(stiffness, mass, nev)?;
         (v, x, 0)
     } else {
-        info.subspace = subspace;
-        info.block = block;
         let threads = match params.threads {
             0 => std::thread::available_parallelism().map_or(1, |t| t.get()),
             t => t,
         };
-        let mut op = ShiftInvert::new(stiffness, mass, info.sigma, par, block, threads, &mut info)?;
-        let lanczos = Lanczos {
-            n,
-            nev,
-            block,
-            subspace,
-            tol: params.tol,
-            max_iter: params.max_iter,
-            seed: params.seed,
+        let largest_block = (block << MISS_RETRIES).min(nev);
+        let mut op = ShiftInvert::new(
+            stiffness,
+            mass,
+            info.sigma,
             par,
+            largest_block,
             threads,
-        };
-        let check = |y: MatRef<'_, f64>, theta: &[f64]| {
-            let lambda: Vec<f64> = theta.iter().map(|t| info.sigma + 1.0 / t).collect();
-            let x = scale_rows_inv_sqrt(y, mass);
-            relative_residuals(stiffness, mass, unit, &lambda, x.as_ref(), par)
-        };
-        let out = lanczos.run(&mut op, check, progress)?;
-        info.solves = op.solves;
-        info.solve_seconds = op.seconds;
-        info.ortho_seconds = out.ortho_seconds;
-        info.restart_seconds = out.restart_seconds;
-        let lambda: Vec<f64> = out.theta.iter().map(|t| info.sigma + 1.0 / t).collect();
-        let x = scale_rows_inv_sqrt(out.y.as_ref(), mass);
-        (lambda, x, out.iterations)
+            &mut info,
+        )?;
+        let mut attempt = 0usize;
+        loop {
+            let block = (block << attempt).min(nev);
+            let lanczos = Lanczos {
+                n,
+                nev,
+                block,
+                subspace: subspace.div_ceil(block) * block,
+                tol: params.tol,
+                max_iter: params.max_iter,
+                seed: params.seed.wrapping_add(attempt as u64),
+                par,
+                threads,
+            };
+            let check = |y: MatRef<'_, f64>, theta: &[f64]| {
+                let lambda: Vec<f64> = theta.iter().map(|t| info.sigma + 1.0 / t).collect();
+                let x = scale_rows_inv_sqrt(y, mass);
+                relative_residuals(stiffness, mass, unit, &lambda, x.as_ref(), par)
+            };
+            let out = lanczos.run(&mut op, check, progress)?;
+            info.solves = op.solves;
+            info.solve_seconds = op.seconds;
+            info.ortho_seconds += out.ortho_seconds;
+            info.restart_seconds += out.restart_seconds;
+            info.block = block;
+            info.subspace = lanczos.subspace;
+            let lambda: Vec<f64> = out.theta.iter().map(|t| info.sigma + 1.0 / t).collect();
+            // Sylvester's law of inertia: no eigenvalue below the check point was skipped.
+            let t0 = Instant::now();
+            let verdict = if out.iterations < params.max_iter {
+                info.factorizations += 1;
+                inertia_check(stiffness, mass, unit, &lambda, params.tol, par)?
+            } else {
+                None // not converged: the caller reports that first
+            };
+            info.factor_seconds += t0.elapsed().as_secs_f64();
+            if let Some((point, counted, found)) = verdict {
+                info.inertia_point = point;
+                info.inertia_count = counted;
+                if counted != found {
+                    if attempt < MISS_RETRIES {
+                        // A block Lanczos can skip an eigenvalue whose multiplicity exceeds the
+                        // block: try again with a block twice as large and another start.
+                        attempt += 1;
+                        info.retries = attempt;
+                        continue;
+                    }
+                    return Err(SpectrumError::Missed {
+                        point,
+                        counted,
+                        found,
+                    });
+                }
+            }
+            let x = scale_rows_inv_sqrt(out.y.as_ref(), mass);
+            break (lambda, x, out.iterations);
+        }
     };
     info.iterations = iterations;
     let mut spectrum = finish(
@@ -446,6 +526,121 @@ fn dense_smallest(
     let values: Vec<f64> = (0..nev).map(|j| s[j]).collect();
     let x = Mat::from_fn(n, nev, |i, j| u[(i, j)] * inv[i]);
     Ok((values, x))
+}
+
+/// Lanczos runs repeated with a doubled block when the inertia check fails.
+const MISS_RETRIES: usize = 2;
+
+/// The inertia check of a sparse solve: picks a point `s` in the widest relative gap among
+/// the top tenth of the found eigenvalues `lambda` (any order) and returns
+/// `(s, count_below(s), found below s)`, or `None` with fewer than 2 eigenvalues. A gap
+/// there is wide compared with the eigenvalues' accuracy, so rounding cannot move one across
+/// `s`; the top tenth is covered by the count at `s` only for what lies below `s`.
+fn inertia_check(
+    stiffness: SparseColMatRef<'_, usize, f64>,
+    mass: &[f64],
+    unit: f64,
+    lambda: &[f64],
+    tol: f64,
+    par: Par,
+) -> Result<Option<(f64, usize, usize)>, SpectrumError> {
+    let mut sorted = lambda.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let k = sorted.len();
+    if k < 2 {
+        return Ok(None);
+    }
+    let from = (k * 9 / 10).saturating_sub(1).min(k - 2);
+    let gap = |j: usize| (sorted[j + 1] - sorted[j]) / (sorted[j + 1].abs() + unit);
+    let j = (from..k - 1)
+        .max_by(|&a, &b| gap(a).total_cmp(&gap(b)))
+        .expect("k >= 2");
+    if gap(j) < 1e3 * tol {
+        // Only clustered eigenvalues at the top: a count between them would be a guess.
+        return Ok(None);
+    }
+    let point = 0.5 * (sorted[j] + sorted[j + 1]);
+    let counted = count_below(stiffness, mass, point, par)?;
+    Ok(Some((point, counted, j + 1)))
+}
+
+/// How many eigenvalues of `W phi = lambda M phi` lie below `s`: the number of negative
+/// pivots of the `LDL^T` factorisation of `W - s M` (Sylvester's law of inertia: congruent
+/// matrices have the same numbers of negative, zero and positive eigenvalues). `stiffness` as
+/// for [`smallest_eigenpairs`]. The factorisation does not pivot; it fails only on an exact
+/// zero pivot, then `s` is nudged by one part in 1e10 and the count taken again.
+pub fn count_below(
+    stiffness: SparseColMatRef<'_, usize, f64>,
+    mass: &[f64],
+    s: f64,
+    par: Par,
+) -> Result<usize, SpectrumError> {
+    let n = mass.len();
+    if stiffness.nrows() != n || stiffness.ncols() != n || !s.is_finite() {
+        return Err(invalid(format!(
+            "count_below: {} x {} stiffness, {n} masses, point {s}",
+            stiffness.nrows(),
+            stiffness.ncols()
+        )));
+    }
+    let mut point = s;
+    for _ in 0..4 {
+        let fail = |reason: String| SpectrumError::Factorization {
+            sigma: point,
+            reason,
+        };
+        let shifted = shifted_lower(stiffness, mass, point).map_err(fail)?;
+        let symbolic = factorize_symbolic_cholesky(
+            shifted.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| fail(format!("symbolic analysis: {e:?}")))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let req = symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default());
+        let mut mem = MemBuffer::try_new(req).map_err(|_| fail("out of memory".into()))?;
+        let ok = symbolic
+            .factorize_numeric_ldlt(
+                &mut values,
+                shifted.as_ref(),
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .is_ok();
+        if !ok {
+            point += (point.abs() + 1e-300) * 1e-10;
+            continue;
+        }
+        let mut negative = 0usize;
+        match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(sym) => {
+                let (cp, ri) = (sym.col_ptr(), sym.row_idx());
+                for j in 0..n {
+                    for p in cp[j]..cp[j + 1] {
+                        if ri[p] == j && values[p] < 0.0 {
+                            negative += 1;
+                        }
+                    }
+                }
+            }
+            SymbolicCholeskyRaw::Supernodal(sym) => {
+                let l = SupernodalLdltRef::new(sym, &values);
+                for k in 0..sym.n_supernodes() {
+                    let d = l.supernode(k).val();
+                    negative += (0..d.ncols()).filter(|&j| d[(j, j)] < 0.0).count();
+                }
+            }
+        }
+        return Ok(negative);
+    }
+    Err(SpectrumError::Factorization {
+        sigma: s,
+        reason: "zero pivot in LDL^T at every nudged point".into(),
+    })
 }
 
 /// `Op = D (W - sigma M)^{-1} D` through a sparse Cholesky factor.
@@ -1281,6 +1476,85 @@ mod tests {
         }
         assert!(m_orthonormality_error(s.vectors.as_ref(), &m) < 1e-8);
         assert!(max_residual(&w, &m, &s) <= p.tol);
+    }
+
+    #[test]
+    fn inertia_counts_the_eigenvalues_below_a_point() {
+        // Path graph with a non-uniform mass: the count must match the dense eigenvalues at
+        // points between them, on both sides of zero and past the top.
+        let n = 400;
+        let w = path(n);
+        let m: Vec<f64> = (0..n).map(|i| 0.5 + (i % 7) as f64 * 0.25).collect();
+        let all = dense_smallest(w.as_ref(), &m, n).unwrap().0;
+        for j in [0, 1, 17, 200, 398] {
+            let point = 0.5 * (all[j] + all[j + 1]);
+            let counted = count_below(w.as_ref(), &m, point, Par::Seq).unwrap();
+            assert_eq!(counted, j + 1, "between eigenvalues {j} and {}", j + 1);
+        }
+        assert_eq!(count_below(w.as_ref(), &m, -1e-3, Par::Seq).unwrap(), 0);
+        assert_eq!(count_below(w.as_ref(), &m, 1e3, Par::Seq).unwrap(), n);
+    }
+
+    #[test]
+    fn the_sparse_solve_passes_its_inertia_check() {
+        let n = 3000;
+        let w = path(n);
+        let m = vec![1.0; n];
+        let p = SpectrumParams {
+            k: 40,
+            dense_below: 0,
+            ..SpectrumParams::default()
+        };
+        let s = solve(&w, &m, &p);
+        let point = s.info.inertia_point;
+        assert!(
+            point > s.values[30] && point < s.values[39],
+            "point {point}"
+        );
+        let below = s.values.iter().filter(|&&l| l < point).count();
+        assert_eq!(s.info.inertia_count, below);
+        assert_eq!(s.info.retries, 0);
+    }
+
+    #[test]
+    fn a_block_too_small_for_a_multiplicity_is_caught_and_retried() {
+        // The sphere's l = 2 .. 4 eigenvalues have multiplicity 5, 7, 9 (exactly, under
+        // icosahedral symmetry only partly: they split into close clusters). A block of one
+        // vector sees one direction per eigenspace in exact arithmetic; whatever it misses,
+        // the inertia count must catch and the retries fix, so the result equals the dense one.
+        let op = operator(&crate::mesh::primitives::icosphere(1.0, 4));
+        let dense = solve(
+            &op.stiffness,
+            &op.mass,
+            &SpectrumParams {
+                k: 30,
+                dense_below: 3000,
+                ..SpectrumParams::default()
+            },
+        );
+        assert!(dense.info.dense);
+        let p = SpectrumParams {
+            k: 30,
+            block: 1,
+            dense_below: 0,
+            ..SpectrumParams::default()
+        };
+        let s = solve(&op.stiffness, &op.mass, &p);
+        assert!(!s.info.dense);
+        for (a, b) in s.values.iter().zip(&dense.values) {
+            assert!((a - b).abs() <= 1e-7 * (b.abs() + 1.0), "{a} vs {b}");
+        }
+        let below = s
+            .values
+            .iter()
+            .filter(|&&l| l < s.info.inertia_point)
+            .count();
+        assert_eq!(s.info.inertia_count, below);
+        // (Measured: block 1 and block 2 each skipped eigenvalues; block 4 found them all.)
+        assert!(
+            s.info.retries >= 1 && s.info.block > 1,
+            "nothing was caught"
+        );
     }
 
     #[test]
