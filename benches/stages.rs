@@ -1,0 +1,117 @@
+//! Prints how long stages 1 and 2 take on a machined part at several mesh sizes: the part
+//! (default `fixtures/combo/two_pockets_boss.raw.ply`, a block with two pockets and a boss)
+//! is remeshed isotropically to about `N` vertices, then the operator (cotangent weights,
+//! mixed Voronoi mass, intrinsic Delaunay flips), the 300 smallest eigenpairs and the heat
+//! retention (level and value of every vertex) are timed, each with the solver's breakdown.
+//!
+//! ```text
+//! cargo bench --bench stages                          # about 5k, 20k and 80k vertices
+//! cargo bench --bench stages -- --sizes 20000 --runs 3 --mesh fixtures/combo/plate_mix.raw.ply
+//! ```
+//!
+//! The remeshing is not part of the figure (a mesh that is already fine enough skips it).
+
+use shape_terra::heat::{HeatParams, retention};
+use shape_terra::laplacian::{Operator, OperatorParams};
+use shape_terra::mesh::remesh::{EdgeLength, RemeshParams, remesh};
+use shape_terra::spectrum::{SpectrumParams, smallest_eigenpairs};
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn main() {
+    let mut sizes = vec![5000usize, 20000, 80000];
+    let mut runs = 1usize;
+    let mut mesh = PathBuf::from("fixtures/combo/two_pockets_boss.raw.ply");
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    let mut i = 0;
+    while i < argv.len() {
+        match argv[i].as_str() {
+            "--sizes" => {
+                i += 1;
+                sizes = argv[i]
+                    .split(',')
+                    .map(|s| s.parse().expect("--sizes 5000,20000"))
+                    .collect();
+            }
+            "--runs" => {
+                i += 1;
+                runs = argv[i].parse().expect("--runs N");
+            }
+            "--mesh" => {
+                i += 1;
+                mesh = PathBuf::from(&argv[i]);
+            }
+            _ => {} // cargo bench passes --bench
+        }
+        i += 1;
+    }
+    let part = shape_terra::read_mesh(&mesh).unwrap_or_else(|e| panic!("{e}"));
+    let area: f64 = (0..part.n_faces())
+        .map(|f| {
+            let [a, b, c] = part.corners(f);
+            let (u, v) = (sub(b, a), sub(c, a));
+            let n = [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ];
+            0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+        })
+        .sum();
+    println!(
+        "{} ({} vertices, area {area:.0} mm^2), K = 300",
+        mesh.display(),
+        part.n_vertices()
+    );
+    println!(
+        "  target  vertices run | operator_s  eigen_s  heat_s | stage1+2_s | eigen: factor solves Gram-Schmidt restarts (s)"
+    );
+    for &n in &sizes {
+        // An equilateral mesh of edge h has about 4 A / (sqrt(3) h^2) triangles, half as many
+        // vertices; the remesher's edges come out about 8% shorter than its target (measured:
+        // 23.4k vertices for a 20k estimate), hence the factor.
+        let h = 1.08 * (2.0 * area / (3f64.sqrt() * n as f64)).sqrt();
+        let mut rp = RemeshParams::default();
+        rp.target_edge = EdgeLength::Absolute(h);
+        let fine = remesh(&part, &rp).expect("remesh").mesh;
+        for run in 0..runs {
+            let t0 = Instant::now();
+            let op = Operator::new(&fine, &OperatorParams::default()).expect("operator");
+            let t1 = Instant::now();
+            let s = smallest_eigenpairs(
+                op.stiffness.as_ref(),
+                &op.mass,
+                &SpectrumParams::default(),
+                &mut |_| true,
+            )
+            .expect("eigenpairs");
+            let t2 = Instant::now();
+            let r = retention(
+                &op.mass,
+                &s.values,
+                s.vectors.as_ref(),
+                &HeatParams::default(),
+            )
+            .expect("retention");
+            let t3 = Instant::now();
+            assert_eq!(r.level.len(), fine.n_vertices());
+            let i = &s.info;
+            println!(
+                "  {n:>6} {:>9} {run:>3} | {:>10.3} {:>8.3} {:>7.3} | {:>10.3} | {:.3} {:.3} {:.3} {:.3}",
+                fine.n_vertices(),
+                (t1 - t0).as_secs_f64(),
+                (t2 - t1).as_secs_f64(),
+                (t3 - t2).as_secs_f64(),
+                (t3 - t0).as_secs_f64(),
+                i.factor_seconds,
+                i.solve_seconds,
+                i.ortho_seconds,
+                i.restart_seconds
+            );
+        }
+    }
+}
