@@ -589,14 +589,7 @@ pub fn count_below(
             sigma: point,
             reason,
         };
-        let shifted = shifted_lower(stiffness, mass, point).map_err(fail)?;
-        let symbolic = factorize_symbolic_cholesky(
-            shifted.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| fail(format!("symbolic analysis: {e:?}")))?;
+        let (shifted, symbolic) = analyse_shifted(stiffness, mass, point)?;
         let mut values = vec![0.0; symbolic.len_val()];
         let req = symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default());
         let mut mem = MemBuffer::try_new(req).map_err(|_| fail("out of memory".into()))?;
@@ -666,14 +659,7 @@ impl ShiftInvert {
     ) -> Result<Self, SpectrumError> {
         let t0 = Instant::now();
         let fail = |reason: String| SpectrumError::Factorization { sigma, reason };
-        let shifted = shifted_lower(stiffness, mass, sigma).map_err(fail)?;
-        let symbolic = factorize_symbolic_cholesky(
-            shifted.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| fail(format!("symbolic analysis: {e:?}")))?;
+        let (shifted, symbolic) = analyse_shifted(stiffness, mass, sigma)?;
         let mut values = vec![0.0; symbolic.len_val()];
         {
             let req = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
@@ -754,6 +740,25 @@ impl ShiftInvert {
         self.solves += x.ncols();
         self.seconds += t0.elapsed().as_secs_f64();
     }
+}
+
+/// `W - sigma M` (lower triangle) and its symbolic factorisation (AMD ordering), shared by
+/// the shift-invert factor and the inertia count.
+fn analyse_shifted(
+    stiffness: SparseColMatRef<'_, usize, f64>,
+    mass: &[f64],
+    sigma: f64,
+) -> Result<(SparseColMat<usize, f64>, SymbolicCholesky<usize>), SpectrumError> {
+    let fail = |reason: String| SpectrumError::Factorization { sigma, reason };
+    let shifted = shifted_lower(stiffness, mass, sigma).map_err(fail)?;
+    let symbolic = factorize_symbolic_cholesky(
+        shifted.symbolic(),
+        Side::Lower,
+        SymmetricOrdering::Amd,
+        CholeskySymbolicParams::default(),
+    )
+    .map_err(|e| fail(format!("symbolic analysis: {e:?}")))?;
+    Ok((shifted, symbolic))
 }
 
 /// The lower triangle of `W - sigma M`, with every diagonal entry present and rows sorted.
