@@ -1481,6 +1481,15 @@ mod tests {
         }
         assert!(m_orthonormality_error(s.vectors.as_ref(), &m) < 1e-8);
         assert!(max_residual(&w, &m, &s) <= p.tol);
+        // The inertia check ran in the top tenth of the spectrum and agreed.
+        let point = s.info.inertia_point;
+        assert!(
+            point > s.values[30] && point < s.values[39],
+            "point {point}"
+        );
+        let below = s.values.iter().filter(|&&l| l < point).count();
+        assert_eq!(s.info.inertia_count, below);
+        assert_eq!(s.info.retries, 0);
     }
 
     #[test]
@@ -1498,27 +1507,6 @@ mod tests {
         }
         assert_eq!(count_below(w.as_ref(), &m, -1e-3, Par::Seq).unwrap(), 0);
         assert_eq!(count_below(w.as_ref(), &m, 1e3, Par::Seq).unwrap(), n);
-    }
-
-    #[test]
-    fn the_sparse_solve_passes_its_inertia_check() {
-        let n = 3000;
-        let w = path(n);
-        let m = vec![1.0; n];
-        let p = SpectrumParams {
-            k: 40,
-            dense_below: 0,
-            ..SpectrumParams::default()
-        };
-        let s = solve(&w, &m, &p);
-        let point = s.info.inertia_point;
-        assert!(
-            point > s.values[30] && point < s.values[39],
-            "point {point}"
-        );
-        let below = s.values.iter().filter(|&&l| l < point).count();
-        assert_eq!(s.info.inertia_count, below);
-        assert_eq!(s.info.retries, 0);
     }
 
     #[test]
