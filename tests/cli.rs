@@ -1,7 +1,7 @@
 //! The `shape-terra` binary, run as a user would: exact counts on hand-made meshes, the sphere's
 //! analytic spectrum, the heat PLY, report-v1, and one clear line for every unusable input.
 
-use shape_terra::Mesh;
+use crate::support::write_obj;
 use shape_terra::mesh::primitives;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -49,17 +49,6 @@ fn ok(o: Output) -> String {
         stderr(&o)
     );
     stdout(&o)
-}
-
-fn write_obj(mesh: &Mesh, path: &Path) {
-    let mut s = String::new();
-    for v in &mesh.positions {
-        s.push_str(&format!("v {:.17} {:.17} {:.17}\n", v[0], v[1], v[2]));
-    }
-    for t in &mesh.triangles {
-        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
-    }
-    std::fs::write(path, s).unwrap();
 }
 
 fn json(text: &str) -> serde_json::Value {

@@ -6,6 +6,7 @@
 //! - CGAL's cotangent weights (`CGAL::Weights::cotangent_weight`) and vertex areas
 //!   (`barycentric_area`, `mixed_voronoi_area`) equal `laplacian::Operator`'s to 1e-10.
 
+use crate::support::{write_obj, write_off};
 use shape_terra::laplacian::{MassKind, Operator, OperatorParams};
 use shape_terra::mesh::{Mesh, primitives};
 use std::path::{Path, PathBuf};
@@ -51,28 +52,6 @@ fn scratch() -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cxx_checks");
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn write_obj(m: &Mesh, path: &Path) {
-    let mut s = String::new();
-    for p in &m.positions {
-        s += &format!("v {} {} {}\n", p[0], p[1], p[2]);
-    }
-    for t in &m.triangles {
-        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
-    }
-    std::fs::write(path, s).unwrap();
-}
-
-fn write_off(m: &Mesh, path: &Path) {
-    let mut s = format!("OFF\n{} {} 0\n", m.n_vertices(), m.n_faces());
-    for p in &m.positions {
-        s += &format!("{} {} {}\n", p[0], p[1], p[2]);
-    }
-    for t in &m.triangles {
-        s += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
-    }
-    std::fs::write(path, s).unwrap();
 }
 
 /// Some fixtures of each indexed format and STL.

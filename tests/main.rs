@@ -6,3 +6,4 @@ mod ffi;
 mod filtering;
 mod io;
 mod recognize;
+mod support;
