@@ -1018,22 +1018,13 @@ mod tests {
         let perm: Vec<u32> = (0..n as u32)
             .map(|i| ((i as u64 * 7919) % n as u64) as u32)
             .collect();
-        // 7919 is prime and does not divide n = 1681 = 41^2, so this is a permutation.
-        let mut check = perm.clone();
-        check.sort_unstable();
-        assert!(check.iter().enumerate().all(|(i, &p)| p == i as u32));
-        let mut positions = vec![[0.0; 3]; n];
+        // 7919 is prime and does not divide n = 1681 = 41^2, so this is a permutation
+        // (`renumbered` checks).
         let mut r2 = vec![0.0; n];
         for old in 0..n {
-            positions[perm[old] as usize] = m.positions[old];
             r2[perm[old] as usize] = r[old];
         }
-        let tris = m
-            .triangles
-            .iter()
-            .map(|t| t.map(|v| perm[v as usize]))
-            .collect();
-        let m2 = crate::mesh::Mesh::new(positions, tris);
+        let m2 = m.renumbered(&perm).expect("a permutation");
         let a = filter(
             &Adjacency::new(&m),
             &m.positions,

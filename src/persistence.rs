@@ -527,24 +527,11 @@ mod tests {
             state ^= state << 17;
             perm.swap(i, (state % (i as u64 + 1)) as usize);
         }
-        let mut positions = vec![[0.0; 3]; n];
         let mut r2 = vec![0.0; n];
         for old in 0..n {
-            positions[perm[old] as usize] = m.positions[old];
             r2[perm[old] as usize] = r[old];
         }
-        let triangles = m
-            .triangles
-            .iter()
-            .map(|t| {
-                [
-                    perm[t[0] as usize],
-                    perm[t[1] as usize],
-                    perm[t[2] as usize],
-                ]
-            })
-            .collect();
-        let m2 = Mesh::new(positions, triangles);
+        let m2 = m.renumbered(&perm).expect("a permutation");
         for against in [Against::Seed, Against::Neighbour] {
             for min_size in [1, 5] {
                 let p = ClusterParams {

@@ -127,6 +127,31 @@ impl Mesh {
             .sum()
     }
 
+    /// The same surface with vertex `v` renumbered `new_of_old[v]`; triangles keep their order
+    /// and orientation. `None` when `new_of_old` is not a permutation of `0..n_vertices()`.
+    /// (The invariance tests renumber meshes with it.)
+    pub fn renumbered(&self, new_of_old: &[u32]) -> Option<Mesh> {
+        let n = self.n_vertices();
+        if new_of_old.len() != n {
+            return None;
+        }
+        let mut positions = vec![None; n];
+        for (old, &new) in new_of_old.iter().enumerate() {
+            let slot = positions.get_mut(new as usize)?;
+            if slot.is_some() {
+                return None;
+            }
+            *slot = Some(self.positions[old]);
+        }
+        let positions = positions.into_iter().collect::<Option<Vec<_>>>()?;
+        let triangles = self
+            .triangles
+            .iter()
+            .map(|t| t.map(|v| new_of_old[v as usize]))
+            .collect();
+        Some(Mesh::new(positions, triangles))
+    }
+
     /// The sub-mesh made of the triangles whose three corners are all in `keep`, with vertices
     /// renumbered; returns it with, for each new vertex, its index in `self`.
     pub fn submesh(&self, keep: &[bool]) -> (Mesh, Vec<u32>) {
@@ -196,4 +221,31 @@ pub fn norm(a: [f64; 3]) -> f64 {
 pub fn normalize(a: [f64; 3]) -> [f64; 3] {
     let n = norm(a);
     if n > 0.0 { scale(a, 1.0 / n) } else { [0.0; 3] }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::primitives;
+
+    #[test]
+    fn renumbering_moves_vertices_and_keeps_the_surface() {
+        let m = primitives::icosphere(2.0, 2);
+        let n = m.n_vertices();
+        let perm: Vec<u32> = (0..n as u32).map(|i| (i * 37 + 11) % n as u32).collect();
+        let r = m
+            .renumbered(&perm)
+            .expect("37 is coprime with 162: a permutation");
+        for old in 0..n {
+            assert_eq!(r.positions[perm[old] as usize], m.positions[old]);
+        }
+        assert!((r.signed_volume() - m.signed_volume()).abs() < 1e-12 * m.signed_volume());
+        assert_eq!(r.triangles[5], m.triangles[5].map(|v| perm[v as usize]));
+        let mut twice = perm.clone();
+        twice[1] = twice[0];
+        assert!(m.renumbered(&twice).is_none(), "a repeated index");
+        assert!(m.renumbered(&perm[1..]).is_none(), "too short");
+        let mut out = perm;
+        out[0] = n as u32;
+        assert!(m.renumbered(&out).is_none(), "out of range");
+    }
 }
