@@ -1064,12 +1064,12 @@ impl Lanczos {
             .copy_from(&h1);
         let mut h2 = Mat::<f64>::zeros(filled, b);
         for pass in 0..2 {
-            let before: Vec<f64> = (0..b).map(|j| w.rb().col(j).norm_l2()).collect();
+            let before: Vec<f64> = (0..b).map(|j| col_norm(w.rb().col(j))).collect();
             inner_product(h2.as_mut(), vb, w.rb(), self.threads);
             subtract_product(w.rb_mut(), vb, h2.as_ref(), self.threads);
             h += &h2;
             let again = (0..b).any(|j| {
-                let after = w.rb().col(j).norm_l2();
+                let after = col_norm(w.rb().col(j));
                 after < std::f64::consts::FRAC_1_SQRT_2 * before[j]
             });
             if pass == 1 || !again {
@@ -1239,7 +1239,7 @@ fn orthonormalize_block(
 /// accurate, and the test on the pivots of `L` asks for a margin below that.
 fn cholesky_qr2(mut w: MatMut<'_, f64>, threads: usize) -> Option<Mat<f64>> {
     let b = w.ncols();
-    let norms: Vec<f64> = (0..b).map(|j| w.rb().col(j).norm_l2()).collect();
+    let norms: Vec<f64> = (0..b).map(|j| col_norm(w.rb().col(j))).collect();
     if norms.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
         return None;
     }
@@ -1290,7 +1290,7 @@ fn gram_schmidt_block(
     let (n, b) = (w.nrows(), w.ncols());
     r.fill(0.0);
     for j in 0..b {
-        let before = w.rb().col(j).norm_l2();
+        let before = col_norm(w.rb().col(j));
         for _ in 0..2 {
             for i in 0..j {
                 let c = w.rb().col(i).transpose() * w.rb().col(j);
@@ -1299,7 +1299,7 @@ fn gram_schmidt_block(
                 wj -= c * qi;
             }
         }
-        let mut nrm = w.rb().col(j).norm_l2();
+        let mut nrm = col_norm(w.rb().col(j));
         if nrm <= 1e-10 * before || nrm == 0.0 {
             // Breakdown: replace with a random direction orthogonal to everything so far.
             for i in 0..n {
@@ -1331,7 +1331,7 @@ fn gram_schmidt_block(
                     wj -= c * qi;
                 }
             }
-            nrm = w.rb().col(j).norm_l2();
+            nrm = col_norm(w.rb().col(j));
             r[(j, j)] = 0.0;
         } else {
             r[(j, j)] = nrm;
@@ -1340,6 +1340,33 @@ fn gram_schmidt_block(
         for i in 0..n {
             w[(i, j)] *= inv;
         }
+    }
+}
+
+/// Euclidean norm of a column, by a plain sum of squares in eight lanes.
+///
+/// faer's `norm_l2` guards against overflow and underflow with scaled, pairwise sums; on the
+/// Lanczos vectors (entries of order `1 / sqrt n`, far from the limits of `f64`) that guard
+/// cost 0.4 s of a 3.6 s solve at 20k vertices (about 3000 norms of 20k entries; 0.02 s
+/// now). The plain sum is kept when it is a normal number well inside the range of `f64`,
+/// faer's guarded norm is used otherwise.
+fn col_norm(c: faer::ColRef<'_, f64>) -> f64 {
+    let Some(contiguous) = c.try_as_col_major() else {
+        return c.norm_l2();
+    };
+    let x = contiguous.as_slice();
+    let mut acc = [0.0f64; 8];
+    let mut chunks = x.chunks_exact(8);
+    for ch in &mut chunks {
+        for (a, v) in acc.iter_mut().zip(ch) {
+            *a += v * v;
+        }
+    }
+    let sum: f64 = acc.iter().sum::<f64>() + chunks.remainder().iter().map(|v| v * v).sum::<f64>();
+    if sum.is_normal() && sum > 1e-280 && sum < 1e280 {
+        sum.sqrt()
+    } else {
+        c.norm_l2()
     }
 }
 
@@ -1643,6 +1670,29 @@ mod tests {
         assert!(m_orthonormality_error(sparse.vectors.as_ref(), &m) < 1e-8);
         assert!(max_residual(&w, &m, &sparse) <= 1e-8);
         assert!(max_residual(&w, &m, &dense) <= 1e-8);
+    }
+
+    #[test]
+    fn column_norm_matches_faer_and_survives_extreme_scales() {
+        let mut rng = SplitMix(7);
+        for n in [0usize, 1, 7, 8, 9, 1003] {
+            let x = Mat::<f64>::from_fn(n, 2, |_, _| rng.normal());
+            let (ours, theirs) = (col_norm(x.col(1)), x.col(1).norm_l2());
+            assert!((ours - theirs).abs() <= 1e-14 * theirs.max(1e-300), "n {n}");
+            // Entries whose squares under- or overflow go to the guarded norm.
+            for scale in [1e-200, 1e200] {
+                let y = &x * scale;
+                let (ours, theirs) = (col_norm(y.col(1)), y.col(1).norm_l2());
+                assert!(ours.is_finite() && (ours - theirs).abs() <= 1e-13 * theirs.max(1e-300));
+                if n > 0 {
+                    assert!(ours > 0.0);
+                }
+            }
+        }
+        // A strided column (a row of a matrix seen as a column) is also right.
+        let m = Mat::<f64>::from_fn(5, 9, |i, j| (i * 9 + j) as f64);
+        let row = m.row(3).transpose();
+        assert!((col_norm(row) - row.norm_l2()).abs() < 1e-12);
     }
 
     #[test]
