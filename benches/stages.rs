@@ -7,6 +7,8 @@
 //! ```text
 //! cargo bench --bench stages                          # about 5k, 20k and 80k vertices
 //! cargo bench --bench stages -- --sizes 20000 --runs 3 --mesh fixtures/combo/plate_mix.raw.ply
+//! cargo bench --bench stages -- --sizes 20000 --tol 1e-8 --block 16 --subspace 0   # solver options
+//! cargo bench --bench stages -- --sizes 20000 --tol 1e-6 --accuracy   # retention vs a 1e-10 spectrum
 //! ```
 //!
 //! The remeshing is not part of the figure (a mesh that is already fine enough skips it).
@@ -26,6 +28,10 @@ fn main() {
     let mut sizes = vec![5000usize, 20000, 80000];
     let mut runs = 1usize;
     let mut mesh = PathBuf::from("fixtures/combo/two_pockets_boss.raw.ply");
+    let mut sp = SpectrumParams::default();
+    // With --accuracy, each run's retention is also compared with one computed from a
+    // spectrum converged to 1e-10 (the solver's tolerance against what stage 2 needs).
+    let mut accuracy = false;
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < argv.len() {
@@ -44,6 +50,19 @@ fn main() {
             "--mesh" => {
                 i += 1;
                 mesh = PathBuf::from(&argv[i]);
+            }
+            "--accuracy" => accuracy = true,
+            "--tol" => {
+                i += 1;
+                sp.tol = argv[i].parse().expect("--tol 1e-8");
+            }
+            "--block" => {
+                i += 1;
+                sp.block = argv[i].parse().expect("--block 16");
+            }
+            "--subspace" => {
+                i += 1;
+                sp.subspace = argv[i].parse().expect("--subspace 0");
             }
             _ => {} // cargo bench passes --bench
         }
@@ -68,7 +87,7 @@ fn main() {
         part.n_vertices()
     );
     println!(
-        "  target  vertices run | operator_s  eigen_s  heat_s | stage1+2_s | eigen: factor solves Gram-Schmidt restarts (s)"
+        "  target  vertices run | operator_s  eigen_s  heat_s | stage1+2_s | eigen: factor solves Gram-Schmidt restarts (s), cycles, solves"
     );
     for &n in &sizes {
         // An equilateral mesh of edge h has about 4 A / (sqrt(3) h^2) triangles, half as many
@@ -78,17 +97,27 @@ fn main() {
         let mut rp = RemeshParams::default();
         rp.target_edge = EdgeLength::Absolute(h);
         let fine = remesh(&part, &rp).expect("remesh").mesh;
+        let reference = accuracy.then(|| {
+            let op = Operator::new(&fine, &OperatorParams::default()).expect("operator");
+            let mut tight = sp.clone();
+            tight.tol = 1e-10;
+            let s = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &tight, &mut |_| true)
+                .unwrap_or_else(|e| panic!("reference eigenpairs: {e}"));
+            let r = retention(
+                &op.mass,
+                &s.values,
+                s.vectors.as_ref(),
+                &HeatParams::default(),
+            )
+            .expect("reference retention");
+            (r, s.values)
+        });
         for run in 0..runs {
             let t0 = Instant::now();
             let op = Operator::new(&fine, &OperatorParams::default()).expect("operator");
             let t1 = Instant::now();
-            let s = smallest_eigenpairs(
-                op.stiffness.as_ref(),
-                &op.mass,
-                &SpectrumParams::default(),
-                &mut |_| true,
-            )
-            .expect("eigenpairs");
+            let s = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &sp, &mut |_| true)
+                .expect("eigenpairs");
             let t2 = Instant::now();
             let r = retention(
                 &op.mass,
@@ -99,9 +128,30 @@ fn main() {
             .expect("retention");
             let t3 = Instant::now();
             assert_eq!(r.level.len(), fine.n_vertices());
+            if let Some((reference, ref_values)) = &reference {
+                let (mut dv, mut dl, mut changed) = (0.0f64, 0.0f64, 0usize);
+                for v in 0..r.level.len() {
+                    let (a, b) = (r.value[v], reference.value[v]);
+                    dv = dv.max((a - b).abs() / b.abs().max(1e-300));
+                    let d = (r.level[v] - reference.level[v]).abs();
+                    dl = dl.max(d);
+                    changed += usize::from(d > 0.0);
+                }
+                let dlam = s
+                    .values
+                    .iter()
+                    .zip(ref_values)
+                    .map(|(a, b)| (a - b).abs() / b.abs().max(1.0))
+                    .fold(0.0, f64::max);
+                println!(
+                    "    against tol 1e-10: max relative value change {dv:.1e}, level changed at \
+                     {changed} of {} vertices (at most {dl:.4}), max eigenvalue change {dlam:.1e}",
+                    r.level.len()
+                );
+            }
             let i = &s.info;
             println!(
-                "  {n:>6} {:>9} {run:>3} | {:>10.3} {:>8.3} {:>7.3} | {:>10.3} | {:.3} {:.3} {:.3} {:.3}",
+                "  {n:>6} {:>9} {run:>3} | {:>10.3} {:>8.3} {:>7.3} | {:>10.3} | {:.3} {:.3} {:.3} {:.3}, {} {}",
                 fine.n_vertices(),
                 (t1 - t0).as_secs_f64(),
                 (t2 - t1).as_secs_f64(),
@@ -110,7 +160,9 @@ fn main() {
                 i.factor_seconds,
                 i.solve_seconds,
                 i.ortho_seconds,
-                i.restart_seconds
+                i.restart_seconds,
+                i.iterations,
+                i.solves
             );
         }
     }

@@ -34,6 +34,12 @@
 //! to `block` as reliably as simple ones (a vector Lanczos sees one vector per eigenspace), and
 //! the start block is random (seeded, reproducible).
 //!
+//! The basis is stored twice, by columns (`V`) and by rows (`V^T`): `V^T w` is fastest from
+//! the first, `w -= V h` from the second (faer packs the left operand, and packing `V` for a
+//! 16-column product costs more than the product). That made Gram-Schmidt 1.35-1.45 s ->
+//! 1.04-1.15 s on the 20k-vertex benchmark torus, for `8 n subspace` more bytes (97 MB there,
+//! 389 MB at 80k vertices).
+//!
 //! # Convergence
 //!
 //! A pair `(lambda, phi)` with `phi^T M phi = 1` is converged when its relative residual
@@ -867,6 +873,10 @@ impl Lanczos {
         let (n, b, m, nev, par) = (self.n, self.block, self.subspace, self.nev, self.par);
         let mut rng = SplitMix(self.seed ^ 0x5348_4150_455F_5445);
         let mut v = Mat::<f64>::zeros(n, m);
+        // The same basis stored by rows (`vt = V^T`, `m x n`), kept in step with `v`: faer's
+        // kernels subtract `V h` from a 16-column block about twice as fast from this layout
+        // as from `V` itself, and form `V^T w` fastest from `V` (see `subtract_product_t`).
+        let mut vt = Mat::<f64>::zeros(m, n);
         let mut t = Mat::<f64>::zeros(m, m);
         let mut w = Mat::<f64>::zeros(n, b);
         let mut r = Mat::<f64>::zeros(b, b);
@@ -887,6 +897,7 @@ impl Lanczos {
             par,
         );
         v.as_mut().subcols_mut(0, b).copy_from(&w);
+        sync_rows(vt.as_mut(), v.as_ref(), 0, b, self.threads);
         let mut nlock = 0usize; // locked columns 0..nlock
         let mut locked_theta: Vec<f64> = Vec::new();
         let mut p = 0usize; // first column of the active block
@@ -905,7 +916,8 @@ impl Lanczos {
                 op.apply(w.as_mut());
                 let t0 = Instant::now();
                 let vb = v.as_ref().subcols(0, filled);
-                let h = self.orthogonalize(vb, local_from, w.as_mut());
+                let h =
+                    self.orthogonalize(vb, vt.as_ref().subrows(0, filled), local_from, w.as_mut());
                 // Coefficients against locked vectors are dropped (they are residual-sized).
                 for j in 0..b {
                     for i in nlock..filled {
@@ -927,6 +939,7 @@ impl Lanczos {
                     break;
                 }
                 v.as_mut().subcols_mut(filled, b).copy_from(&w);
+                sync_rows(vt.as_mut(), v.as_ref(), filled, b, self.threads);
                 for j in 0..b {
                     for i in 0..b {
                         t[(filled + i, p + j)] = r[(i, j)];
@@ -1030,6 +1043,7 @@ impl Lanczos {
             local_from = o;
             filled = p + b;
             v.as_mut().subcols_mut(p, b).copy_from(&w);
+            sync_rows(vt.as_mut(), v.as_ref(), o, keep + b, self.threads);
             restart += t0.elapsed().as_secs_f64();
         }
     }
@@ -1050,6 +1064,7 @@ impl Lanczos {
     fn orthogonalize(
         &self,
         vb: MatRef<'_, f64>,
+        vbt: MatRef<'_, f64>,
         local_from: usize,
         mut w: MatMut<'_, f64>,
     ) -> Mat<f64> {
@@ -1058,7 +1073,12 @@ impl Lanczos {
         let local = vb.subcols(local_from, filled - local_from);
         let mut h1 = Mat::<f64>::zeros(filled - local_from, b);
         inner_product(h1.as_mut(), local, w.rb(), self.threads);
-        subtract_product(w.rb_mut(), local, h1.as_ref(), self.threads);
+        subtract_product_t(
+            w.rb_mut(),
+            vbt.subrows(local_from, filled - local_from),
+            h1.as_ref(),
+            self.threads,
+        );
         h.as_mut()
             .subrows_mut(local_from, filled - local_from)
             .copy_from(&h1);
@@ -1066,7 +1086,7 @@ impl Lanczos {
         for pass in 0..2 {
             let before: Vec<f64> = (0..b).map(|j| col_norm(w.rb().col(j))).collect();
             inner_product(h2.as_mut(), vb, w.rb(), self.threads);
-            subtract_product(w.rb_mut(), vb, h2.as_ref(), self.threads);
+            subtract_product_t(w.rb_mut(), vbt, h2.as_ref(), self.threads);
             h += &h2;
             let again = (0..b).any(|j| {
                 let after = col_norm(w.rb().col(j));
@@ -1128,41 +1148,79 @@ fn inner_product(mut h: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>,
     h.copy_from(total.transpose());
 }
 
-/// `w -= V h`, split by rows over `threads` threads, panel by panel.
-fn subtract_product(w: MatMut<'_, f64>, v: MatRef<'_, f64>, h: MatRef<'_, f64>, threads: usize) {
-    let n = v.nrows();
-    let part = |mut w: MatMut<'_, f64>, v: MatRef<'_, f64>| {
-        let rows = v.nrows();
+/// `w -= V h` from the basis stored by rows (`vt = V^T`, `k x n`), split by rows over
+/// `threads` threads. Each thread copies its rows of `w` into a `b x rows` buffer, subtracts
+/// `h^T V^T` panel by panel and copies back. faer's kernels run this shape (a 16-row output,
+/// `V^T` as the unpacked right operand) at 35 to 48 GFlop/s against 15 to 30 for `w -= V h`
+/// with `V` by columns (measured on this 2-core machine at 20k x 600, 16 columns), and the
+/// two copies of a 20k x 16 block are small beside the product.
+fn subtract_product_t(w: MatMut<'_, f64>, vt: MatRef<'_, f64>, h: MatRef<'_, f64>, threads: usize) {
+    let n = w.nrows();
+    let ht = h.transpose();
+    let part = |mut w: MatMut<'_, f64>, vt: MatRef<'_, f64>| {
+        let rows = w.nrows();
+        let mut wt = w.rb().transpose().to_owned();
         let mut r = 0;
         while r < rows {
             let c = PANEL.min(rows - r);
             matmul(
-                w.rb_mut().subrows_mut(r, c),
+                wt.as_mut().subcols_mut(r, c),
                 Accum::Add,
-                v.subrows(r, c),
-                h,
+                ht,
+                vt.subcols(r, c),
                 -1.0,
                 Par::Seq,
             );
             r += c;
         }
+        w.copy_from(wt.transpose());
     };
     let threads = threads.clamp(1, n.div_ceil(PANEL).max(1));
     if threads == 1 {
-        part(w, v);
+        part(w, vt);
         return;
     }
     let step = n.div_ceil(threads);
     std::thread::scope(|scope| {
         let mut rest_w = w;
-        let mut rest_v = v;
+        let mut rest_v = vt;
         for _ in 0..threads {
             let c = step.min(rest_w.nrows());
             let (wa, wb) = rest_w.split_at_row_mut(c);
-            let (va, vb) = rest_v.split_at_row(c);
+            let (va, vb) = rest_v.split_at_col(c);
             scope.spawn(move || part(wa, va));
             rest_w = wb;
             rest_v = vb;
+        }
+    });
+}
+
+/// `vt[c0..c0 + k, :] <- V[:, c0..c0 + k]^T`: keeps the row-stored copy of the basis in step,
+/// split by vertices over `threads` threads.
+fn sync_rows(vt: MatMut<'_, f64>, v: MatRef<'_, f64>, c0: usize, k: usize, threads: usize) {
+    let n = v.nrows();
+    let src = v.subcols(c0, k);
+    let dst = vt.subrows_mut(c0, k);
+    let threads = threads.clamp(1, n.div_ceil(PANEL).max(1));
+    if threads == 1 {
+        let mut dst = dst;
+        dst.copy_from(src.transpose());
+        return;
+    }
+    let step = n.div_ceil(threads);
+    std::thread::scope(|scope| {
+        let mut rest_d = dst;
+        let mut rest_s = src;
+        for _ in 0..threads {
+            let c = step.min(rest_s.nrows());
+            let (da, db) = rest_d.split_at_col_mut(c);
+            let (sa, sb) = rest_s.split_at_row(c);
+            scope.spawn(move || {
+                let mut da = da;
+                da.copy_from(sa.transpose());
+            });
+            rest_d = db;
+            rest_s = sb;
         }
     });
 }
