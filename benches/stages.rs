@@ -1,7 +1,8 @@
 //! Prints how long stages 1 and 2 take on a machined part at several mesh sizes: the part
 //! (default `fixtures/combo/two_pockets_boss.raw.ply`, a block with two pockets and a boss)
 //! is remeshed isotropically to about `N` vertices, then the operator (cotangent weights,
-//! mixed Voronoi mass, intrinsic Delaunay flips), the 300 smallest eigenpairs and the heat
+//! mixed Voronoi mass, intrinsic Delaunay flips), the 300 smallest eigenpairs (to the
+//! pipeline's tolerance, `Params::eigen_tol`, unless `--tol` is given) and the heat
 //! retention (level and value of every vertex) are timed, each with the solver's breakdown.
 //!
 //! ```text
@@ -28,7 +29,10 @@ fn main() {
     let mut sizes = vec![5000usize, 20000, 80000];
     let mut runs = 1usize;
     let mut mesh = PathBuf::from("fixtures/combo/two_pockets_boss.raw.ply");
+    // The pipeline's tolerance unless --tol says otherwise: the figure is stage 1 + 2 as
+    // `shape-terra recognize` runs it.
     let mut sp = SpectrumParams::default();
+    sp.tol = shape_terra::Params::default().eigen_tol;
     // With --accuracy, each run's retention is also compared with one computed from a
     // spectrum converged to 1e-10 (the solver's tolerance against what stage 2 needs).
     let mut accuracy = false;
@@ -82,9 +86,10 @@ fn main() {
         })
         .sum();
     println!(
-        "{} ({} vertices, area {area:.0} mm^2), K = 300",
+        "{} ({} vertices, area {area:.0} mm^2), K = 300, tol {:e}",
         mesh.display(),
-        part.n_vertices()
+        part.n_vertices(),
+        sp.tol
     );
     println!(
         "  target  vertices run | operator_s  eigen_s  heat_s | stage1+2_s | eigen: factor solves Gram-Schmidt restarts (s), cycles, solves"

@@ -47,6 +47,14 @@ pub enum Method {
 pub struct Params {
     /// Number of smallest eigenpairs of the heat kernel. Default 300 (the paper's).
     pub eigenpairs: usize,
+    /// Relative residual tolerance of the eigenpairs (see [`crate::spectrum`]). Default 1e-6,
+    /// looser than the solver's own 1e-8 because the retention does not need more: on the
+    /// 20.5k-vertex two_pockets_boss part (`cargo bench --bench stages -- --accuracy`), 1e-6
+    /// against a 1e-10 spectrum changed no retention level, the retention values by at most
+    /// 2.9e-9 (relative) and the eigenvalues by 1.6e-14, and saved a restart (896 instead of
+    /// 1040 solves, about 0.3 s of 3). 1e-4 still changed no level (values 2.9e-7) but saved
+    /// nothing more.
+    pub eigen_tol: f64,
     /// First time of the retention record, at unit surface area. Default 0.001 (the paper's).
     pub t_min: f64,
     /// Last time of the retention record, at unit surface area. Default 1.0 (the paper's).
@@ -85,6 +93,7 @@ impl Default for Params {
     fn default() -> Self {
         Self {
             eigenpairs: 300,
+            eigen_tol: 1e-6,
             t_min: 0.001,
             t_max: 1.0,
             t_step: 0.001,
@@ -108,6 +117,12 @@ impl Params {
         let bad = |m: String| Err(Error::InvalidParams(m));
         if self.eigenpairs == 0 {
             return bad("eigenpairs must be at least 1".into());
+        }
+        if !(self.eigen_tol > 0.0 && self.eigen_tol < 1.0) {
+            return bad(format!(
+                "eigen_tol must be in (0, 1) (got {})",
+                self.eigen_tol
+            ));
         }
         if !(self.t_min > 0.0 && self.t_step > 0.0 && self.t_max > self.t_min)
             || !(self.t_min.is_finite() && self.t_max.is_finite() && self.t_step.is_finite())
@@ -143,6 +158,7 @@ impl Params {
             m.insert(k.to_string(), v);
         };
         put("eigenpairs", self.eigenpairs.into());
+        put("eigen_tol", self.eigen_tol.into());
         put("t_min", self.t_min.into());
         put("t_max", self.t_max.into());
         put("t_step", self.t_step.into());
@@ -471,6 +487,7 @@ fn heat_stages(
         let mut sp = SpectrumParams::default();
         sp.k = params.eigenpairs.min(sub.n_vertices());
         sp.seed = params.seed;
+        sp.tol = params.eigen_tol;
         let base = c as f64 / n_comp as f64;
         // A stop asked for at any progress call counts, also at the solver's last one.
         let mut stop = false;
@@ -605,4 +622,73 @@ fn refine(part: &Mesh, params: &Params) -> Result<Option<crate::mesh::remesh::Re
     remesh(part, &rp)
         .map(Some)
         .map_err(|e| Error::Numerical(format!("refinement failed: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::heat::{HeatParams, Retention, retention};
+    use crate::laplacian::{Operator, OperatorParams};
+    use crate::mesh::remesh::{EdgeLength, RemeshParams, remesh};
+    use crate::spectrum::{SpectrumParams, smallest_eigenpairs};
+
+    /// Largest relative change of the retention values and the number of vertices whose
+    /// retention level changed.
+    fn retention_change(a: &Retention, b: &Retention) -> (f64, usize) {
+        let dv = a
+            .value
+            .iter()
+            .zip(&b.value)
+            .map(|(x, y)| (x - y).abs() / y.abs().max(1e-300))
+            .fold(0.0, f64::max);
+        let dl = a.level.iter().zip(&b.level).filter(|(x, y)| x != y).count();
+        (dv, dl)
+    }
+
+    /// The default eigen tolerance is loose for the solver but exact for stage 2: on a part
+    /// with pockets and a boss, remeshed to about 3,000 vertices, the retention it gives
+    /// matches the one from a spectrum converged to 1e-10 (no level moves, values to 1e-6),
+    /// while a tolerance of 1e-1 visibly does not (so the comparison can tell).
+    #[test]
+    fn the_default_eigen_tolerance_gives_the_retention_of_a_tight_spectrum() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/fixtures/combo/two_pockets_boss.raw.ply"
+        );
+        let part = crate::read_mesh(std::path::Path::new(path)).expect("fixture");
+        let mut rp = RemeshParams::default();
+        rp.target_edge = EdgeLength::Absolute(2.1);
+        let fine = remesh(&part, &rp).expect("remesh").mesh;
+        assert!(
+            (2000..5000).contains(&fine.n_vertices()),
+            "{}",
+            fine.n_vertices()
+        );
+        let op = Operator::new(&fine, &OperatorParams::default()).expect("operator");
+        let heat = |tol: f64| {
+            let mut sp = SpectrumParams::default();
+            sp.tol = tol;
+            let s = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &sp, &mut |_| true)
+                .expect("eigenpairs");
+            assert_eq!(s.converged, 300);
+            retention(
+                &op.mass,
+                &s.values,
+                s.vectors.as_ref(),
+                &HeatParams::default(),
+            )
+            .expect("retention")
+        };
+        let tight = heat(1e-10);
+        let (dv, dl) = retention_change(&heat(Params::default().eigen_tol), &tight);
+        assert!(
+            dv < 1e-6 && dl == 0,
+            "value change {dv:e}, {dl} levels changed"
+        );
+        let (dv, _) = retention_change(&heat(1e-1), &tight);
+        assert!(
+            dv > 1e-6,
+            "a 1e-1 spectrum changed the values by only {dv:e}"
+        );
+    }
 }

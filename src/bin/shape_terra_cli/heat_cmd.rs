@@ -50,6 +50,10 @@ pub struct HeatArgs {
     /// Number of smallest eigenpairs of the heat kernel.
     #[arg(long, default_value_t = shape_terra::Params::default().eigenpairs)]
     pub k: usize,
+    /// Relative residual tolerance of the eigenpairs (the retention needs no more than the
+    /// default; see `shape-terra spectrum --tol` for tighter spectra).
+    #[arg(long, default_value_t = shape_terra::Params::default().eigen_tol)]
+    pub tol: f64,
     /// First recorded time, at unit surface area.
     #[arg(long, default_value_t = shape_terra::Params::default().t_min)]
     pub t_min: f64,
@@ -84,6 +88,7 @@ pub fn run(args: &HeatArgs, bars: &mut Bars) -> Result<(), CliError> {
     }
     let mut check = shape_terra::Params::default();
     check.eigenpairs = args.k;
+    check.eigen_tol = args.tol;
     check.t_min = args.t_min;
     check.t_max = args.t_max;
     check.t_step = args.t_step;
@@ -97,6 +102,7 @@ pub fn run(args: &HeatArgs, bars: &mut Bars) -> Result<(), CliError> {
     let mut sp = SpectrumParams::default();
     sp.k = args.k;
     sp.seed = args.seed;
+    sp.tol = args.tol;
     let solved = operator_and_spectrum(
         &args.mesh,
         &prepared,

@@ -66,6 +66,9 @@ pub struct RecognizeArgs {
     /// Number of smallest eigenpairs of the heat kernel.
     #[arg(long, default_value_t = Params::default().eigenpairs)]
     pub eigenpairs: usize,
+    /// Relative residual tolerance of the eigenpairs.
+    #[arg(long, default_value_t = Params::default().eigen_tol)]
+    pub eigen_tol: f64,
     /// First time of the retention record, at unit surface area.
     #[arg(long, default_value_t = Params::default().t_min)]
     pub t_min: f64,
@@ -152,6 +155,7 @@ impl RecognizeArgs {
     pub fn params(&self) -> Result<Params, CliError> {
         let mut p = Params::default();
         p.eigenpairs = self.eigenpairs;
+        p.eigen_tol = self.eigen_tol;
         p.t_min = self.t_min;
         p.t_max = self.t_max;
         p.t_step = self.t_step;
