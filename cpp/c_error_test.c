@@ -186,6 +186,8 @@ int main(int argc, char **argv) {
     check_fail(st_params_set_time_range(NULL, 0.1, 1, 0.1), ST_ERR_INVALID_ARGUMENT, "params",
                "st_params_set_time_range(NULL)");
     check_fail(st_params_set_mu(NULL, 1), ST_ERR_INVALID_ARGUMENT, "params", "st_params_set_mu(NULL)");
+    check_fail(st_params_set_eigen_tol(NULL, 1e-6), ST_ERR_INVALID_ARGUMENT, "params",
+               "st_params_set_eigen_tol(NULL)");
     check_fail(st_params_set_similarity(NULL, 0.5), ST_ERR_INVALID_ARGUMENT, "params",
                "st_params_set_similarity(NULL)");
     check_fail(st_params_set_similarity_levels(NULL, NULL, 0), ST_ERR_INVALID_ARGUMENT, "params",
@@ -208,6 +210,10 @@ int main(int argc, char **argv) {
     check_fail(st_params_set_time_range(p, 0.001, 1.0, 0.0), ST_ERR_INVALID_ARGUMENT, "t_step",
                "zero time step");
     check_fail(st_params_set_mu(p, nan("")), ST_ERR_INVALID_ARGUMENT, "mu", "NaN mu");
+    check_fail(st_params_set_eigen_tol(p, 0.0), ST_ERR_INVALID_ARGUMENT, "eigen_tol",
+               "zero eigen tolerance");
+    check_fail(st_params_set_eigen_tol(p, nan("")), ST_ERR_INVALID_ARGUMENT, "eigen_tol",
+               "NaN eigen tolerance");
     check_fail(st_params_set_similarity(p, 1.5), ST_ERR_INVALID_ARGUMENT, "similarity",
                "similarity above 1");
     const double levels[2] = {0.8, 0.0};
@@ -228,7 +234,8 @@ int main(int argc, char **argv) {
               st_params_set_intrinsic_delaunay(p, true) == ST_OK &&
               st_params_set_edge_length(p, 0.0) == ST_OK &&
               st_params_set_time_range(p, 0.001, 1.0, 0.01) == ST_OK &&
-              st_params_set_mu(p, 4.0) == ST_OK && st_params_set_similarity(p, 0.85) == ST_OK,
+              st_params_set_mu(p, 4.0) == ST_OK && st_params_set_similarity(p, 0.85) == ST_OK &&
+              st_params_set_eigen_tol(p, 1e-8) == ST_OK,
           "valid setters succeed");
 
     /* A real mesh, read by the library. */

@@ -2,7 +2,8 @@
 // st_mesh_from_arrays, recognizes its features with a progress line on stderr, and prints the
 // report (report-v1 JSON) on stdout. It proves the C interface from a real C++ host.
 //
-//   shape-terra-harness MESH [--eigenpairs N] [--t-min T] [--t-max T] [--t-step T] [--mu MU]
+//   shape-terra-harness MESH [--eigenpairs N] [--eigen-tol TOL] [--t-min T] [--t-max T]
+//                            [--t-step T] [--mu MU]
 //                            [--similarity S] [--levels A,B,...] [--refine auto|always|never]
 //                            [--edge-length L] [--no-intrinsic-delaunay] [--seed N] [--quiet]
 //
@@ -33,7 +34,8 @@ typedef OpenMesh::TriMesh_ArrayKernelT<Traits> TriMesh;
 
 [[noreturn]] void usage(const std::string &why) {
     std::cerr << "shape-terra-harness: " << why << "\n"
-              << "usage: shape-terra-harness MESH [--eigenpairs N] [--t-min T] [--t-max T] "
+              << "usage: shape-terra-harness MESH [--eigenpairs N] [--eigen-tol TOL] "
+                 "[--t-min T] [--t-max T] "
                  "[--t-step T] [--mu MU] [--similarity S] [--levels A,B,...] "
                  "[--refine auto|always|never] [--edge-length L] [--no-intrinsic-delaunay] "
                  "[--seed N] [--quiet]\n";
@@ -80,6 +82,8 @@ int main(int argc, char **argv) {
             };
             if (a == "--eigenpairs") {
                 params.eigenpairs(whole(a, value()));
+            } else if (a == "--eigen-tol") {
+                params.eigen_tol(number(a, value()));
             } else if (a == "--t-min") {
                 t_min = number(a, value());
                 times = true;

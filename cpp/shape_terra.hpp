@@ -116,6 +116,7 @@ public:
         }
     }
     params &eigenpairs(std::size_t n) { return set(st_params_set_eigenpairs(p_.get(), n)); }
+    params &eigen_tol(double tol) { return set(st_params_set_eigen_tol(p_.get(), tol)); }
     params &time_range(double t_min, double t_max, double t_step) {
         return set(st_params_set_time_range(p_.get(), t_min, t_max, t_step));
     }

@@ -278,6 +278,15 @@ void st_params_free(st_params *params);
 st_status st_params_set_eigenpairs(st_params *params, size_t n);
 
 /**
+ * Relative residual tolerance of the eigenpairs, in (0, 1) (default 1e-6: the retention of a
+ * spectrum converged to 1e-10, to about 1e-8; see `Params::eigen_tol`).
+ *
+ * # Safety
+ * `params` is NULL or a live `st_params` not used by another thread.
+ */
+st_status st_params_set_eigen_tol(st_params *params, double tol);
+
+/**
  * Times of the retention record at unit surface area: from `t_min` to `t_max` by `t_step`,
  * with `0 < t_min < t_max` and `t_step > 0` (default 0.001, 1, 0.001).
  *

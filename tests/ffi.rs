@@ -100,6 +100,8 @@ fn small_fixtures() -> Vec<PathBuf> {
 fn test_params() -> Params {
     let mut p = Params::default();
     p.eigenpairs = 40;
+    // Not the default, so that every path (C setter, harness flag, CLI flag) must carry it.
+    p.eigen_tol = 1e-7;
     p
 }
 
@@ -109,6 +111,7 @@ unsafe fn c_params(p: &Params) -> *mut st_params {
     unsafe {
         assert_eq!(st_params_set_eigenpairs(c, p.eigenpairs), st_status::ST_OK);
         assert_eq!(st_params_set_seed(c, p.seed), st_status::ST_OK);
+        assert_eq!(st_params_set_eigen_tol(c, p.eigen_tol), st_status::ST_OK);
     }
     c
 }
@@ -604,6 +607,8 @@ fn harness_args(p: &Params) -> Vec<String> {
     vec![
         "--eigenpairs".into(),
         p.eigenpairs.to_string(),
+        "--eigen-tol".into(),
+        p.eigen_tol.to_string(),
         "--seed".into(),
         p.seed.to_string(),
         "--quiet".into(),
@@ -657,6 +662,7 @@ fn the_openmesh_harness_gives_the_report_of_the_library_and_of_the_cli() {
             .arg("--json")
             .arg(&json)
             .args(["--eigenpairs", &p.eigenpairs.to_string()])
+            .args(["--eigen-tol", &p.eigen_tol.to_string()])
             .args(["--seed", &p.seed.to_string()]));
         assert!(
             o.status.success(),

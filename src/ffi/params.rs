@@ -90,6 +90,23 @@ pub unsafe extern "C" fn st_params_set_eigenpairs(params: *mut st_params, n: usi
     })
 }
 
+/// Relative residual tolerance of the eigenpairs, in (0, 1) (default 1e-6: the retention of a
+/// spectrum converged to 1e-10, to about 1e-8; see `Params::eigen_tol`).
+///
+/// # Safety
+/// `params` is NULL or a live `st_params` not used by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_params_set_eigen_tol(params: *mut st_params, tol: f64) -> st_status {
+    ffi_guard!("st_params_set_eigen_tol", [params], {
+        unsafe {
+            set(params, |p| {
+                p.eigen_tol = tol;
+                Ok(())
+            })
+        }
+    })
+}
+
 /// Times of the retention record at unit surface area: from `t_min` to `t_max` by `t_step`,
 /// with `0 < t_min < t_max` and `t_step > 0` (default 0.001, 1, 0.001).
 ///
