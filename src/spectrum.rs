@@ -103,8 +103,8 @@ pub struct SpectrumParams {
     /// Block size of the block Lanczos method: larger than the largest eigenvalue multiplicity
     /// that must be found reliably (a sphere has 1, 3, 5, 7, ...; meshed parts rarely exceed 8).
     /// Larger blocks make the triangular solves and products more efficient but need more
-    /// vectors: 16 took 1040 solves and 3.1 s for 300 pairs of a 20k-vertex torus, 32 took
-    /// 1376 solves and 3.7 s (README). Default 16.
+    /// vectors: on a 20k-vertex torus, 300 pairs took 1040 solves at 16 and 1376 at 32 (3.1 s
+    /// against 3.7 s when measured, before the row copy of the basis; README). Default 16.
     pub block: usize,
     /// Largest basis size of the restarted Lanczos method; 0 picks `max(2 k, k + 4 block)`
     /// rounded up to whole blocks. Larger bases restart less but orthogonalise more. Default 0.

@@ -73,10 +73,10 @@ def test_defaults_shown_to_users_are_the_librarys(lib):
 def test_parameters_reach_the_library(lib):
     xyz, tris = cube()
     region = sorted(set(tris[:6]))  # the corners of the first two triangles
-    p = binding.Params(eigenpairs=40, t_min=0.002, t_max=0.5, t_step=0.004, mu=3.0, similarity=0.9,
+    p = binding.Params(eigenpairs=40, eigen_tol=1e-7, t_min=0.002, t_max=0.5, t_step=0.004, mu=3.0, similarity=0.9,
                        edge_length=1.5, refine="never", seed=7, region=region)
     got = lib.recognize_arrays(xyz, tris, p)["params"]
-    assert got["eigenpairs"] == 40
+    assert got["eigenpairs"] == 40 and got["eigen_tol"] == 1e-7
     assert (got["t_min"], got["t_max"], got["t_step"]) == (0.002, 0.5, 0.004)
     assert got["mu"] == 3.0 and got["similarity"] == 0.9 and got["edge_length"] == 1.5
     assert got["refine"] == "never" and got["seed"] == 7
@@ -136,6 +136,7 @@ def test_out_of_range_parameters_name_the_parameter(lib):
     cases = [
         (binding.Params(similarity=1.5), "similarity"),
         (binding.Params(eigenpairs=0), "eigenpairs"),
+        (binding.Params(eigen_tol=0.0), "eigen_tol"),
         (binding.Params(t_min=1.0, t_max=0.5), "t_min"),
         (binding.Params(mu=-1.0), "mu"),
         (binding.Params(edge_length=-2.0), "edge_length"),
@@ -310,7 +311,8 @@ def test_status_and_refine_codes_match_the_header():
     assert refine == binding.REFINE_CODES
     # every entry point the binding relies on is declared
     used = ["st_version", "st_last_error", "st_mesh_read", "st_mesh_from_arrays", "st_mesh_free",
-            "st_params_default", "st_params_free", "st_params_set_eigenpairs", "st_params_set_time_range",
+            "st_params_default", "st_params_free", "st_params_set_eigenpairs", "st_params_set_eigen_tol",
+            "st_params_set_time_range",
             "st_params_set_mu", "st_params_set_similarity", "st_params_set_edge_length", "st_params_set_refine",
             "st_params_set_seed", "st_params_set_region", "st_recognize", "st_report_json", "st_report_free"]
     for name in used:

@@ -125,6 +125,8 @@ class Params:
 
     #: Number of smallest eigenpairs of the heat kernel (library default 300).
     eigenpairs: Optional[int] = None
+    #: Relative residual tolerance of the eigenpairs, in (0, 1) (default 1e-6).
+    eigen_tol: Optional[float] = None
     #: First time of the retention record at unit surface area (default 0.001).
     t_min: Optional[float] = None
     #: Last time of the record (default 1.0).
@@ -149,6 +151,7 @@ class Params:
 #: The library's documented defaults, shown to users; ``None`` means "chosen from the mesh".
 DEFAULTS = {
     "eigenpairs": 300,
+    "eigen_tol": 1e-6,
     "t_min": 0.001,
     "t_max": 1.0,
     "t_step": 0.001,
@@ -209,6 +212,7 @@ class Library:
         self.st_params_default = fn("st_params_default", c_p)
         self.st_params_free = fn("st_params_free", None, c_p)
         self.st_params_set_eigenpairs = fn("st_params_set_eigenpairs", ctypes.c_int, c_p, ctypes.c_size_t)
+        self.st_params_set_eigen_tol = fn("st_params_set_eigen_tol", ctypes.c_int, c_p, ctypes.c_double)
         self.st_params_set_time_range = fn(
             "st_params_set_time_range", ctypes.c_int, c_p, ctypes.c_double, ctypes.c_double, ctypes.c_double
         )
@@ -287,6 +291,8 @@ class Library:
             p = params
             if p.eigenpairs is not None:
                 self._check(self.st_params_set_eigenpairs(h, int(p.eigenpairs)), "setting eigenpairs")
+            if p.eigen_tol is not None:
+                self._check(self.st_params_set_eigen_tol(h, float(p.eigen_tol)), "setting eigen_tol")
             if p.t_min is not None or p.t_max is not None or p.t_step is not None:
                 t_min = DEFAULTS["t_min"] if p.t_min is None else p.t_min
                 t_max = DEFAULTS["t_max"] if p.t_max is None else p.t_max

@@ -531,8 +531,8 @@ def recognize(obj, faces=None, max_length=DEFAULT_MAX_LENGTH, progress=None, can
     ``faces``: sub-element names restricting the analysis ("Face3" for solids, "Facet12" for
     meshes); ``max_length``: tessellation edge length of solids in mm (default 2);
     ``progress(stage, fraction)`` and ``cancel`` (a threading.Event) as in binding; the other
-    keywords are the library parameters (eigenpairs, similarity, t_min, t_max, t_step, mu,
-    edge_length, refine, seed). Raises binding.ShapeTerraError (or InputError) with a clear
+    keywords are the library parameters (eigenpairs, eigen_tol, similarity, t_min, t_max,
+    t_step, mu, edge_length, refine, seed). Raises binding.ShapeTerraError (or InputError) with a clear
     message on failure, leaving the document unchanged.
     """
     if obj is None or getattr(obj, "Document", None) is None:
