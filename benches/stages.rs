@@ -17,7 +17,7 @@
 use shape_terra::heat::{HeatParams, retention};
 use shape_terra::laplacian::{Operator, OperatorParams};
 use shape_terra::mesh::remesh::{EdgeLength, RemeshParams, remesh};
-use shape_terra::spectrum::{SpectrumParams, smallest_eigenpairs};
+use shape_terra::spectrum::{Spectrum, SpectrumParams, smallest_eigenpairs};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -102,20 +102,22 @@ fn main() {
         let mut rp = RemeshParams::default();
         rp.target_edge = EdgeLength::Absolute(h);
         let fine = remesh(&part, &rp).expect("remesh").mesh;
+        let heat = |op: &Operator, s: &Spectrum| {
+            retention(
+                &op.mass,
+                &s.values,
+                s.vectors.as_ref(),
+                &HeatParams::default(),
+            )
+            .expect("retention")
+        };
         let reference = accuracy.then(|| {
             let op = Operator::new(&fine, &OperatorParams::default()).expect("operator");
             let mut tight = sp.clone();
             tight.tol = 1e-10;
             let s = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &tight, &mut |_| true)
                 .unwrap_or_else(|e| panic!("reference eigenpairs: {e}"));
-            let r = retention(
-                &op.mass,
-                &s.values,
-                s.vectors.as_ref(),
-                &HeatParams::default(),
-            )
-            .expect("reference retention");
-            (r, s.values)
+            (heat(&op, &s), s.values)
         });
         for run in 0..runs {
             let t0 = Instant::now();
@@ -124,13 +126,7 @@ fn main() {
             let s = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &sp, &mut |_| true)
                 .expect("eigenpairs");
             let t2 = Instant::now();
-            let r = retention(
-                &op.mass,
-                &s.values,
-                s.vectors.as_ref(),
-                &HeatParams::default(),
-            )
-            .expect("retention");
+            let r = heat(&op, &s);
             let t3 = Instant::now();
             assert_eq!(r.level.len(), fine.n_vertices());
             if let Some((reference, ref_values)) = &reference {

@@ -1155,10 +1155,10 @@ fn inner_product(mut h: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>,
 /// with `V` by columns (measured on this 2-core machine at 20k x 600, 16 columns), and the
 /// two copies of a 20k x 16 block are small beside the product.
 fn subtract_product_t(w: MatMut<'_, f64>, vt: MatRef<'_, f64>, h: MatRef<'_, f64>, threads: usize) {
-    let n = w.nrows();
     let ht = h.transpose();
-    let part = |mut w: MatMut<'_, f64>, vt: MatRef<'_, f64>| {
+    for_row_chunks(w, threads, |mut w, r0| {
         let rows = w.nrows();
+        let vt = vt.subcols(r0, rows);
         let mut wt = w.rb().transpose().to_owned();
         let mut r = 0;
         while r < rows {
@@ -1174,62 +1174,25 @@ fn subtract_product_t(w: MatMut<'_, f64>, vt: MatRef<'_, f64>, h: MatRef<'_, f64
             r += c;
         }
         w.copy_from(wt.transpose());
-    };
-    let threads = threads.clamp(1, n.div_ceil(PANEL).max(1));
-    if threads == 1 {
-        part(w, vt);
-        return;
-    }
-    let step = n.div_ceil(threads);
-    std::thread::scope(|scope| {
-        let mut rest_w = w;
-        let mut rest_v = vt;
-        for _ in 0..threads {
-            let c = step.min(rest_w.nrows());
-            let (wa, wb) = rest_w.split_at_row_mut(c);
-            let (va, vb) = rest_v.split_at_col(c);
-            scope.spawn(move || part(wa, va));
-            rest_w = wb;
-            rest_v = vb;
-        }
     });
 }
 
 /// `vt[c0..c0 + k, :] <- V[:, c0..c0 + k]^T`: keeps the row-stored copy of the basis in step,
 /// split by vertices over `threads` threads.
 fn sync_rows(vt: MatMut<'_, f64>, v: MatRef<'_, f64>, c0: usize, k: usize, threads: usize) {
-    let n = v.nrows();
     let src = v.subcols(c0, k);
-    let dst = vt.subrows_mut(c0, k);
-    let threads = threads.clamp(1, n.div_ceil(PANEL).max(1));
-    if threads == 1 {
-        let mut dst = dst;
-        dst.copy_from(src.transpose());
-        return;
-    }
-    let step = n.div_ceil(threads);
-    std::thread::scope(|scope| {
-        let mut rest_d = dst;
-        let mut rest_s = src;
-        for _ in 0..threads {
-            let c = step.min(rest_s.nrows());
-            let (da, db) = rest_d.split_at_col_mut(c);
-            let (sa, sb) = rest_s.split_at_row(c);
-            scope.spawn(move || {
-                let mut da = da;
-                da.copy_from(sa.transpose());
-            });
-            rest_d = db;
-            rest_s = sb;
-        }
+    // Vertices are the rows of `dst^T` (`n x k`), so the split is by rows there too.
+    let dst = vt.subrows_mut(c0, k).transpose_mut();
+    for_row_chunks(dst, threads, |mut d, r0| {
+        d.copy_from(src.subrows(r0, d.nrows()));
     });
 }
 
 /// `V[:, 0..k] <- V S` for `V` of `n x m` and `S` of `m x k` (`k <= m`), one panel of rows at
 /// a time (each panel's product goes through a small buffer), rows split over `threads`.
 fn rotate_in_place(v: MatMut<'_, f64>, s: MatRef<'_, f64>, threads: usize) {
-    let (n, k) = (v.nrows(), s.ncols());
-    let part = |mut v: MatMut<'_, f64>| {
+    let k = s.ncols();
+    for_row_chunks(v, threads, |mut v, _| {
         let rows = v.nrows();
         let mut buf = Mat::<f64>::zeros(PANEL.min(rows), k);
         let mut r = 0;
@@ -1247,20 +1210,30 @@ fn rotate_in_place(v: MatMut<'_, f64>, s: MatRef<'_, f64>, threads: usize) {
             v.rb_mut().submatrix_mut(r, 0, c, k).copy_from(out.rb());
             r += c;
         }
-    };
+    });
+}
+
+/// Runs `f(chunk, first_row)` on consecutive row chunks of `m`, one chunk per thread (at most
+/// `threads`, and no more than one per [`PANEL`] rows), on scoped threads; sequentially when
+/// one thread is left.
+fn for_row_chunks(m: MatMut<'_, f64>, threads: usize, f: impl Fn(MatMut<'_, f64>, usize) + Sync) {
+    let n = m.nrows();
     let threads = threads.clamp(1, n.div_ceil(PANEL).max(1));
     if threads == 1 {
-        part(v);
+        f(m, 0);
         return;
     }
     let step = n.div_ceil(threads);
+    let f = &f;
     std::thread::scope(|scope| {
-        let mut rest = v;
+        let mut rest = m;
+        let mut r0 = 0;
         for _ in 0..threads {
             let c = step.min(rest.nrows());
             let (a, b) = rest.split_at_row_mut(c);
-            scope.spawn(move || part(a));
+            scope.spawn(move || f(a, r0));
             rest = b;
+            r0 += c;
         }
     });
 }
