@@ -2,7 +2,7 @@
 //! (default `fixtures/combo/two_pockets_boss.raw.ply`, a block with two pockets and a boss)
 //! is remeshed isotropically to about `N` vertices, then the operator (cotangent weights,
 //! mixed Voronoi mass, intrinsic Delaunay flips), the 300 smallest eigenpairs (to the
-//! pipeline's tolerance, `Params::eigen_tol`, unless `--tol` is given) and the heat
+//! pipeline's solver parameters, `Params::spectrum`, unless `--tol` is given) and the heat
 //! retention (level and value of every vertex) are timed, each with the solver's breakdown.
 //!
 //! ```text
@@ -31,8 +31,7 @@ fn main() {
     let mut mesh = PathBuf::from("fixtures/combo/two_pockets_boss.raw.ply");
     // The pipeline's tolerance unless --tol says otherwise: the figure is stage 1 + 2 as
     // `shape-terra recognize` runs it.
-    let mut sp = SpectrumParams::default();
-    sp.tol = shape_terra::Params::default().eigen_tol;
+    let mut sp: SpectrumParams = shape_terra::Params::default().spectrum;
     // With --accuracy, each run's retention is also compared with one computed from a
     // spectrum converged to 1e-10 (the solver's tolerance against what stage 2 needs).
     let mut accuracy = false;

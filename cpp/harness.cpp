@@ -5,9 +5,13 @@
 //   shape-terra-harness MESH [--eigenpairs N] [--eigen-tol TOL] [--t-min T] [--t-max T]
 //                            [--t-step T] [--mu MU]
 //                            [--similarity S] [--levels A,B,...] [--refine auto|always|never]
-//                            [--edge-length L] [--no-intrinsic-delaunay] [--seed N] [--quiet]
+//                            [--edge-length L] [--no-intrinsic-delaunay] [--seed N]
+//                            [--method rims|paper] [--skip-heat] [--param NAME=VALUE]...
+//                            [--quiet]
+//   shape-terra-harness [flags] --print-params   the parameters (with the flags) as JSON
 //
-// The flags are those of `shape-terra recognize`. Exit status: 0 on success, 1 for a usage
+// The flags are those of `shape-terra recognize`, and each is the library parameter of that
+// name: the harness keeps no defaults of its own. Exit status: 0 on success, 1 for a usage
 // error, 2 when OpenMesh cannot read the file, 3 when recognition fails (the library's status
 // and message are printed on stderr).
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -15,6 +19,7 @@
 
 #include "shape_terra.hpp"
 
+#include <cctype>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -38,26 +43,9 @@ typedef OpenMesh::TriMesh_ArrayKernelT<Traits> TriMesh;
                  "[--t-min T] [--t-max T] "
                  "[--t-step T] [--mu MU] [--similarity S] [--levels A,B,...] "
                  "[--refine auto|always|never] [--edge-length L] [--no-intrinsic-delaunay] "
-                 "[--seed N] [--quiet]\n";
+                 "[--seed N] [--method rims|paper] [--skip-heat] [--param NAME=VALUE]... "
+                 "[--print-params] [--quiet]\n";
     std::exit(1);
-}
-
-double number(const std::string &flag, const char *text) {
-    char *end = nullptr;
-    double v = std::strtod(text, &end);
-    if (end == text || *end != '\0') {
-        usage(flag + " needs a number, got '" + text + "'");
-    }
-    return v;
-}
-
-std::uint64_t whole(const std::string &flag, const char *text) {
-    char *end = nullptr;
-    unsigned long long v = std::strtoull(text, &end, 10);
-    if (end == text || *end != '\0' || text[0] == '-') {
-        usage(flag + " needs a whole number, got '" + text + "'");
-    }
-    return v;
 }
 
 } // namespace
@@ -68,60 +56,56 @@ int main(int argc, char **argv) {
     }
     std::string path;
     bool quiet = false;
+    bool print_params = false;
     try {
+        // Every flag names a library parameter; its value goes to the library as JSON
+        // (st_params_set_json), so names, checks and defaults are the library's own.
         shape_terra::params params;
-        double t_min = 0.001, t_max = 1.0, t_step = 0.001;
-        bool times = false;
+        // Numbers, lists and booleans pass as they are; a word (auto, never, rims) as a string.
+        auto json_text = [](std::string v) {
+            bool bare = !v.empty() && (std::isdigit(static_cast<unsigned char>(v[0])) ||
+                                       v[0] == '-' || v[0] == '.' || v[0] == '[' || v[0] == '"' ||
+                                       v == "true" || v == "false" || v == "null");
+            return bare ? v : "\"" + v + "\"";
+        };
+        // The library's name of each flag that takes a value.
+        const std::pair<const char *, const char *> named[] = {
+            {"--eigenpairs", "eigenpairs"}, {"--eigen-tol", "eigen_tol"}, {"--t-min", "t_min"},
+            {"--t-max", "t_max"},           {"--t-step", "t_step"},       {"--mu", "mu"},
+            {"--similarity", "similarity"}, {"--refine", "refine"},       {"--edge-length", "edge_length"},
+            {"--seed", "seed"},             {"--method", "method"},
+        };
         for (int i = 1; i < argc; ++i) {
             std::string a = argv[i];
-            auto value = [&]() -> const char * {
+            auto value = [&]() -> std::string {
                 if (i + 1 >= argc) {
                     usage(a + " needs a value");
                 }
                 return argv[++i];
             };
-            if (a == "--eigenpairs") {
-                params.eigenpairs(whole(a, value()));
-            } else if (a == "--eigen-tol") {
-                params.eigen_tol(number(a, value()));
-            } else if (a == "--t-min") {
-                t_min = number(a, value());
-                times = true;
-            } else if (a == "--t-max") {
-                t_max = number(a, value());
-                times = true;
-            } else if (a == "--t-step") {
-                t_step = number(a, value());
-                times = true;
-            } else if (a == "--mu") {
-                params.mu(number(a, value()));
-            } else if (a == "--similarity") {
-                params.similarity(number(a, value()));
+            const char *name = nullptr;
+            for (const auto &[flag, param] : named) {
+                if (a == flag) {
+                    name = param;
+                }
+            }
+            if (name != nullptr) {
+                params.set(name, json_text(value()));
             } else if (a == "--levels") {
-                std::vector<double> levels;
-                std::stringstream list(value());
-                std::string item;
-                while (std::getline(list, item, ',')) {
-                    levels.push_back(number(a, item.c_str()));
+                params.set("similarity_levels", "[" + value() + "]");
+            } else if (a == "--param") {
+                std::string nv = value();
+                auto eq = nv.find('=');
+                if (eq == std::string::npos) {
+                    usage("--param takes NAME=VALUE");
                 }
-                params.similarity_levels(levels);
-            } else if (a == "--refine") {
-                std::string r = value();
-                if (r == "auto") {
-                    params.refine(ST_REFINE_AUTO);
-                } else if (r == "always") {
-                    params.refine(ST_REFINE_ALWAYS);
-                } else if (r == "never") {
-                    params.refine(ST_REFINE_NEVER);
-                } else {
-                    usage("--refine takes auto, always or never");
-                }
-            } else if (a == "--edge-length") {
-                params.edge_length(number(a, value()));
+                params.set(nv.substr(0, eq), json_text(nv.substr(eq + 1)));
             } else if (a == "--no-intrinsic-delaunay") {
                 params.intrinsic_delaunay(false);
-            } else if (a == "--seed") {
-                params.seed(whole(a, value()));
+            } else if (a == "--skip-heat") {
+                params.skip_heat(true);
+            } else if (a == "--print-params") {
+                print_params = true;
             } else if (a == "--quiet") {
                 quiet = true;
             } else if (!a.empty() && a[0] == '-') {
@@ -132,11 +116,12 @@ int main(int argc, char **argv) {
                 usage("more than one mesh given");
             }
         }
+        if (print_params) {
+            std::cout << params.json() << "\n";
+            return 0;
+        }
         if (path.empty()) {
             usage("no mesh given");
-        }
-        if (times) {
-            params.time_range(t_min, t_max, t_step);
         }
 
         TriMesh om;

@@ -137,6 +137,21 @@ public:
         return set(st_params_set_region(p_.get(), vertices.empty() ? nullptr : vertices.data(),
                                         vertices.size()));
     }
+    params &method(st_method m) { return set(st_params_set_method(p_.get(), static_cast<int32_t>(m))); }
+    params &skip_heat(bool on) { return set(st_params_set_skip_heat(p_.get(), on)); }
+    /// Sets any parameters from a JSON object of names and values (the names of the report's
+    /// `params`), e.g. `{"eigenpairs": 100, "refine": "never"}`: all or nothing.
+    params &set_json(const std::string &object) {
+        return set(st_params_set_json(p_.get(), object.c_str()));
+    }
+    /// Sets one parameter by name from its JSON text (`"300"`, `"1e-4"`, `"\"never\""`).
+    params &set(std::string_view name, std::string_view json_value) {
+        std::string object = "{\"";
+        object.append(name).append("\": ").append(json_value).append("}");
+        return set_json(object);
+    }
+    /// Every parameter with its value, as a JSON object (the defaults on a new `params`).
+    std::string json() const { return st_params_json(p_.get()); }
     const st_params *get() const noexcept { return p_.get(); }
 
 private:

@@ -63,7 +63,8 @@ typedef enum {
   ST_ERR_PARSE = 3,
   /**
    * The mesh cannot be analysed: non-finite coordinates, triangle indices out of range, no
-   * triangles, zero area, ...
+   * triangles, zero area, a non-manifold edge or vertex or an inconsistent orientation where
+   * the refinement needs a manifold (the message names the input's vertex or edge), ...
    */
   ST_ERR_INVALID_MESH = 4,
   /**
@@ -116,6 +117,21 @@ typedef enum {
    */
   ST_REFINE_NEVER = 2,
 } st_refine;
+
+/**
+ * Which stage 5 forms the features: `ST_METHOD_RIMS` (the default: rims of planar host faces,
+ * confirmed by the heat islands) or `ST_METHOD_PAPER` (the paper's stage 5 as written).
+ */
+typedef enum {
+  /**
+   * Rims of planar host faces (the default).
+   */
+  ST_METHOD_RIMS = 0,
+  /**
+   * The paper's stage 5: the heat islands, SVD axis through their cluster centroids.
+   */
+  ST_METHOD_PAPER = 1,
+} st_method;
 
 /**
  * An indexed triangle mesh, checked when made (finite coordinates, triangle indices in
@@ -366,6 +382,49 @@ st_status st_params_set_seed(st_params *params, uint64_t seed);
  * valid for reading `n` uint32_t.
  */
 st_status st_params_set_region(st_params *params, const uint32_t *vertices, size_t n);
+
+/**
+ * How stage 5 forms features: one of [`st_method`], passed as an int so that a value outside
+ * the enum is refused rather than undefined.
+ *
+ * # Safety
+ * `params` is NULL or a live `st_params` not used by another thread.
+ */
+st_status st_params_set_method(st_params *params, int32_t method);
+
+/**
+ * Skip the heat stages 1 to 4 (features from the part's faces alone; ignored by
+ * `ST_METHOD_PAPER`, which needs them). Default false.
+ *
+ * # Safety
+ * `params` is NULL or a live `st_params` not used by another thread.
+ */
+st_status st_params_set_skip_heat(st_params *params, bool skip);
+
+/**
+ * Sets any of the parameters from a JSON object of names and values, the names of the
+ * report's `params` object, e.g. `{"eigenpairs": 100, "refine": "never", "t_min": 0.002}`.
+ * Names not given keep their values. The whole object is applied or, on any error (not
+ * UTF-8, not a JSON object, an unknown name, a value of the wrong type or out of range),
+ * nothing is, and the message names the parameter. Every parameter that recognition uses can
+ * be set this way; [`st_params_json`] lists them with their values.
+ *
+ * # Safety
+ * `params` is NULL or a live `st_params` not used by another thread; `json` is NULL or a
+ * NUL-terminated string.
+ */
+st_status st_params_set_json(st_params *params, const char *json);
+
+/**
+ * The parameters as JSON (UTF-8, NUL-terminated): an object of every parameter by name with
+ * its value, as in the report's `params` (with `region_vertices`, the region's size or null).
+ * Read it from `st_params_default()` for the library's defaults. The text is owned by
+ * `params` and valid until the next setter or `st_params_free` on it; NULL for NULL `params`.
+ *
+ * # Safety
+ * `params` is NULL or a live `st_params`.
+ */
+const char *st_params_json(const st_params *params);
 
 /**
  * Recognizes the features of `mesh` with `params` (NULL for the defaults) and writes the

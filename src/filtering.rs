@@ -64,17 +64,21 @@
 use crate::mesh::Adjacency;
 use crate::persistence::{self, ClusterParams, Clustering};
 
-/// Parameters of the multiscale filtering.
-#[derive(Debug, Clone, PartialEq)]
+/// Parameters of the multiscale filtering. In the parameter tree of the recognition
+/// ([`crate::params::Params`]) the fields go by the names given in `serde(rename)`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub struct FilterParams {
     /// Similarity levels scanned, each in `[0, 1]`. Default 0.70, 0.75, ..., 0.95 (the paper's).
+    #[serde(rename = "similarity_levels")]
     pub levels: Vec<f64>,
     /// The level at which candidates are decomposed into clusters (the paper's 0.85); it is
     /// scanned even when not in [`Self::levels`]. Default 0.85.
+    #[serde(rename = "similarity")]
     pub report_level: f64,
     /// Clustering parameters; the similarity is replaced by each level. Default
     /// [`ClusterParams::default`].
+    #[serde(flatten)]
     pub cluster: ClusterParams,
     /// An island larger than this share of its piece of the mesh (by area) swallows the base
     /// and is not a candidate. Default 0.5.
@@ -83,6 +87,7 @@ pub struct FilterParams {
     /// this share inside it, is not a candidate. Default 0.5.
     pub base_overlap: f64,
     /// Also search cold basins (through holes, pocket floors). Default true.
+    #[serde(rename = "cold_candidates")]
     pub cold: bool,
     /// Take the tips of every level's islands as pre-identified tips; when false, only the
     /// lowest level's and those that no eligible island of a lower level holds (which leaves

@@ -37,7 +37,8 @@ use faer::MatRef;
 use std::io::Write;
 
 /// Which cell weight `c_x` multiplies the heat kernel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum CellWeight {
     /// `c_x = 1 / N`, the mean cell (default; see the module docs for why).
     #[default]
@@ -47,7 +48,7 @@ pub enum CellWeight {
 }
 
 /// Parameters of the heat stage.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub struct HeatParams {
     /// First recorded time, at unit area. Default 0.001 (the paper's).
@@ -287,32 +288,74 @@ pub fn retention(
     })
 }
 
-/// Writes the full record `R_x(t)` (rows: vertices, columns: times, as `f32`, C order) as a
-/// NumPy `.npy` file. It is computed a block of 64 times at a time, so memory stays
-/// `O(N K + 64 N)` even when the record itself is large.
-pub fn write_record_npy(
-    out: &mut dyn Write,
-    mass: &[f64],
-    values: &[f64],
-    vectors: MatRef<'_, f64>,
-    params: &HeatParams,
-) -> Result<(), std::io::Error> {
-    let times = check(mass, values, vectors, params)
-        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
-    let n = mass.len();
-    let k = values.len();
-    let c: Vec<f64> = match params.cell {
-        CellWeight::Mean => vec![1.0 / n as f64; n],
-        CellWeight::Voronoi => {
-            let total: f64 = mass.iter().sum();
-            mass.iter().map(|m| m / total).collect()
+/// The full record `R_x(t)` of stage 2, row by row: the heat a vertex keeps in its cell at
+/// each recorded time, `c_x sum_k exp(-lambda_k t) phi_k(x)^2`. A row costs `O(K T)`; the
+/// decays `exp(-lambda_k t)` of all times are computed once (`K T` values).
+pub struct Record<'a> {
+    /// Cell weight `c_x` of each vertex.
+    cell: Vec<f64>,
+    /// `decay[k * T + i] = exp(-lambda_k t_i)`.
+    decay: Vec<f64>,
+    times: usize,
+    vectors: MatRef<'a, f64>,
+}
+
+impl<'a> Record<'a> {
+    /// The record of the spectrum `values`/`vectors` (mass `mass`) at the times of `params`.
+    pub fn new(
+        mass: &[f64],
+        values: &[f64],
+        vectors: MatRef<'a, f64>,
+        params: &HeatParams,
+    ) -> Result<Self, HeatError> {
+        let times = check(mass, values, vectors, params)?;
+        let n = mass.len();
+        let cell = match params.cell {
+            CellWeight::Mean => vec![1.0 / n as f64; n],
+            CellWeight::Voronoi => {
+                let total: f64 = mass.iter().sum();
+                mass.iter().map(|m| m / total).collect()
+            }
+        };
+        let decay = values
+            .iter()
+            .flat_map(|&l| {
+                let l = l.max(0.0);
+                times.iter().map(move |&t| (-l * t).exp())
+            })
+            .collect();
+        Ok(Self {
+            cell,
+            decay,
+            times: times.len(),
+            vectors,
+        })
+    }
+
+    /// Number of recorded times (columns).
+    pub fn n_times(&self) -> usize {
+        self.times
+    }
+
+    /// Writes vertex `x`'s row into `row` (length [`Self::n_times`]).
+    pub fn row(&self, x: usize, row: &mut [f64]) {
+        row.iter_mut().for_each(|r| *r = 0.0);
+        for j in 0..self.vectors.ncols() {
+            let p = self.vectors[(x, j)] * self.vectors[(x, j)];
+            let e = &self.decay[j * self.times..(j + 1) * self.times];
+            for (r, &ei) in row.iter_mut().zip(e) {
+                *r += p * ei;
+            }
         }
-    };
-    let mut header = format!(
-        "{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}), }}",
-        n,
-        times.len()
-    );
+        row.iter_mut().for_each(|r| *r *= self.cell[x]);
+    }
+}
+
+/// Writes the header of a NumPy `.npy` file of `rows` x `cols` little-endian `f32` in C
+/// order; the caller writes the `rows * cols` values after it.
+pub fn write_npy_header(out: &mut dyn Write, rows: usize, cols: usize) -> std::io::Result<()> {
+    let mut header =
+        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {cols}), }}");
     // Magic (6) + version (2) + header length (2) + header, padded to 64 bytes with '\n'.
     while (10 + header.len() + 1) % 64 != 0 {
         header.push(' ');
@@ -320,29 +363,29 @@ pub fn write_record_npy(
     header.push('\n');
     out.write_all(b"\x93NUMPY\x01\x00")?;
     out.write_all(&(header.len() as u16).to_le_bytes())?;
-    out.write_all(header.as_bytes())?;
-    // Row-major output needs whole rows; compute rows in chunks of vertices instead, with
-    // the exponentials of all times shared: E[j][i] = exp(-lambda_j t_i).
-    let exps: Vec<f64> = (0..k)
-        .flat_map(|j| {
-            let l = values[j].max(0.0);
-            times.iter().map(move |&t| (-l * t).exp())
-        })
-        .collect();
-    let mut row = vec![0f64; times.len()];
-    let mut bytes = Vec::with_capacity(4 * times.len());
-    for x in 0..n {
-        row.iter_mut().for_each(|r| *r = 0.0);
-        for j in 0..k {
-            let p = vectors[(x, j)] * vectors[(x, j)];
-            let e = &exps[j * times.len()..(j + 1) * times.len()];
-            for (r, &ei) in row.iter_mut().zip(e) {
-                *r += p * ei;
-            }
-        }
+    out.write_all(header.as_bytes())
+}
+
+/// Writes the full record `R_x(t)` (rows: vertices, columns: times, as `f32`, C order) as a
+/// NumPy `.npy` file, one row at a time, so memory stays `O(N K + K T)` even when the record
+/// itself is large.
+pub fn write_record_npy(
+    out: &mut dyn Write,
+    mass: &[f64],
+    values: &[f64],
+    vectors: MatRef<'_, f64>,
+    params: &HeatParams,
+) -> Result<(), std::io::Error> {
+    let record = Record::new(mass, values, vectors, params)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
+    write_npy_header(out, mass.len(), record.n_times())?;
+    let mut row = vec![0f64; record.n_times()];
+    let mut bytes = Vec::with_capacity(4 * row.len());
+    for x in 0..mass.len() {
+        record.row(x, &mut row);
         bytes.clear();
         for &r in &row {
-            bytes.extend_from_slice(&((c[x] * r) as f32).to_le_bytes());
+            bytes.extend_from_slice(&(r as f32).to_le_bytes());
         }
         out.write_all(&bytes)?;
     }

@@ -28,7 +28,8 @@ use crate::mesh::{Mesh, cross, norm, sub};
 use faer::sparse::{SparseColMat, Triplet};
 
 /// How the per-vertex area `S_i` (the mass) is computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum MassKind {
     /// Mixed Voronoi area of Meyer et al. 2003: the Voronoi cell inside non-obtuse triangles,
@@ -42,7 +43,7 @@ pub enum MassKind {
 }
 
 /// Parameters of the operator.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub struct OperatorParams {
     /// Vertex area used as the mass. Default [`MassKind::MixedVoronoi`].

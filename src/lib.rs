@@ -17,6 +17,7 @@ pub mod heat;
 pub mod io;
 pub mod laplacian;
 pub mod mesh;
+pub mod params;
 pub mod persistence;
 pub mod pipeline;
 pub mod report;

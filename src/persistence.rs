@@ -88,22 +88,30 @@ pub enum Against {
     Neighbour,
 }
 
-/// Parameters of the persistence clustering.
-#[derive(Debug, Clone, PartialEq)]
+/// Parameters of the persistence clustering. In the parameter tree of the recognition
+/// ([`crate::params::Params`]) only `floor` appears (as `cluster_floor`): the similarity is
+/// set by each level of the multiscale filtering.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 #[non_exhaustive]
 pub struct ClusterParams {
     /// Similarity `s` in `[0, 1]` (values outside are clamped): a vertex joins when its
     /// retention is within `(1 - s)` of the reference, relatively. Default 0.85 (the paper's).
+    #[serde(skip)]
     pub similarity: f64,
     /// Which retention quantity the caller should pass ([`Signal::select`]); [`cluster`]
     /// itself clusters whatever slice it is given. Default [`Signal::Value`].
+    #[serde(skip)]
     pub signal: Signal,
     /// The reference of the similarity test. Default [`Against::Seed`].
+    #[serde(skip)]
     pub against: Against,
     /// Clusters with fewer vertices are merged into a neighbour. Default 1 (none merged).
+    #[serde(skip)]
     pub min_size: usize,
     /// The relative floor `eps / max |r|` of the tolerance, so that a zero reference still
     /// admits exact equals and rounding noise. Default `1e-9`.
+    #[serde(rename = "cluster_floor")]
     pub floor: f64,
 }
 

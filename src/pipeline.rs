@@ -1,206 +1,28 @@
 //! The whole method, mesh in, report out: the one entry point that the command line, the C ABI
-//! and the FreeCAD add-on call.
+//! and the FreeCAD add-on call, and [`heat_signature`], stages 1 and 2 as recognition runs
+//! them, which `shape-terra heat` and `shape-terra spectrum` call too.
 //!
-//! [`Params`] holds the user-facing parameters, flat and named as in the report's `params`
-//! object, the command-line flags and the C setters; each stage's own parameter struct is
-//! derived from it.
+//! The parameters are the tree of [`crate::params`]: each stage takes its own part of it.
 
 use crate::features::patches::Patches;
-use crate::features::{FeatureParams, centroid, rims};
-use crate::io::ReadError;
-use crate::laplacian::OperatorError;
+use crate::features::{centroid, rims};
+use crate::filtering::filter;
+use crate::heat::{HeatError, Retention, retention};
+use crate::io::{ReadError, ReadOptions};
+use crate::laplacian::{Operator, OperatorError};
+use crate::mesh::remesh::{RemeshError, Remeshed};
 use crate::mesh::{Mesh, MeshError};
 use crate::report::{CrossSection, Feature, InputInfo, Report, SCHEMA};
+use crate::spectrum::{Spectrum, SpectrumError, smallest_eigenpairs};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-/// When to refine the mesh before the heat stage.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Refine {
-    /// Refine when the mesh is too coarse or too irregular to carry a heat signature (a raw CAD
-    /// tessellation): median edge length above twice the target, or edge lengths spread over
-    /// more than a factor of 8 between the 5th and 95th percentile.
-    #[default]
-    Auto,
-    /// Always remesh to the target edge length.
-    Always,
-    /// Never: analyse the mesh as given (the paper's behaviour).
-    Never,
-}
+pub use crate::params::{Method, ParamError, Params, Refine, RefineParams};
 
-/// Which stage 5 turns the heat clusters into features.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Method {
-    /// Features bounded by rims on planar host faces, measured from the part's faces; the
-    /// heat stages' islands confirm them (the confidence). The default: see the README's table.
-    #[default]
-    Rims,
-    /// The paper as written: the islands of the multiscale filtering are the features, the
-    /// axis is the SVD line through their clusters' centroids, the height the extent along it.
-    Paper,
-}
-
-/// User-facing parameters of the recognition, with the paper's defaults where it gives them.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct Params {
-    /// Number of smallest eigenpairs of the heat kernel. Default 300 (the paper's).
-    pub eigenpairs: usize,
-    /// Relative residual tolerance of the eigenpairs (see [`crate::spectrum`]). Default 1e-6,
-    /// looser than the solver's own 1e-8 because the retention does not need more: on the
-    /// 20.5k-vertex two_pockets_boss part (`cargo bench --bench stages -- --accuracy`), 1e-6
-    /// against a 1e-10 spectrum changed no retention level, the retention values by at most
-    /// 2.9e-9 (relative) and the eigenvalues by 1.6e-14, and saved a restart (896 instead of
-    /// 1040 solves, about 0.3 s of 3). 1e-4 still changed no level (values 2.9e-7) but saved
-    /// nothing more.
-    pub eigen_tol: f64,
-    /// First time of the retention record, at unit surface area. Default 0.001 (the paper's).
-    pub t_min: f64,
-    /// Last time of the retention record, at unit surface area. Default 1.0 (the paper's).
-    pub t_max: f64,
-    /// Time step of the record (the paper's tau). Default 0.001.
-    pub t_step: f64,
-    /// Retention threshold mu: the retention level of a vertex is the first time its retained
-    /// heat drops below `mu` times its share at equilibrium. Default 4 (the paper gives none).
-    pub mu: f64,
-    /// Similarity of the persistence clustering at which features are reported, in (0, 1].
-    /// Default 0.85 (the paper's).
-    pub similarity: f64,
-    /// Similarity levels scanned by the multiscale filtering. Default 0.70, 0.75, ..., 0.95
-    /// (the paper's range).
-    pub similarity_levels: Vec<f64>,
-    /// When to refine the mesh first. Default [`Refine::Auto`].
-    pub refine: Refine,
-    /// Target edge length of the refinement, in mesh units; `None` picks 1/50 of the bounding
-    /// box diagonal (about 2 mm on a 100 mm part, the paper's mesh size).
-    pub edge_length: Option<f64>,
-    /// Flip to the intrinsic Delaunay triangulation before building the operator (robust on
-    /// skinny triangles). Default true.
-    pub intrinsic_delaunay: bool,
-    /// Seed of the eigen solver's random start block. Default 0x5EED.
-    pub seed: u64,
-    /// Only these input vertices are analysed (a user's selection); `None` for all.
-    pub region: Option<Vec<u32>>,
-    /// How features are formed from the clusters. Default [`Method::Rims`].
-    pub method: Method,
-    /// Skip the heat stages (1 to 4): features from the part's faces alone, in milliseconds
-    /// instead of seconds. Default false. Ignored by [`Method::Paper`], which needs them.
-    pub skip_heat: bool,
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Self {
-            eigenpairs: 300,
-            eigen_tol: 1e-6,
-            t_min: 0.001,
-            t_max: 1.0,
-            t_step: 0.001,
-            mu: 4.0,
-            similarity: 0.85,
-            similarity_levels: vec![0.70, 0.75, 0.80, 0.85, 0.90, 0.95],
-            refine: Refine::Auto,
-            edge_length: None,
-            intrinsic_delaunay: true,
-            seed: 0x5EED,
-            region: None,
-            method: Method::Rims,
-            skip_heat: false,
-        }
-    }
-}
-
-impl Params {
-    /// Checks every parameter; the message names the parameter and what it must be.
-    pub fn check(&self) -> Result<(), Error> {
-        let bad = |m: String| Err(Error::InvalidParams(m));
-        if self.eigenpairs == 0 {
-            return bad("eigenpairs must be at least 1".into());
-        }
-        if !(self.eigen_tol > 0.0 && self.eigen_tol < 1.0) {
-            return bad(format!(
-                "eigen_tol must be in (0, 1) (got {})",
-                self.eigen_tol
-            ));
-        }
-        if !(self.t_min > 0.0 && self.t_step > 0.0 && self.t_max > self.t_min)
-            || !(self.t_min.is_finite() && self.t_max.is_finite() && self.t_step.is_finite())
-        {
-            return bad(format!(
-                "time range must satisfy 0 < t_min < t_max with t_step > 0 (got t_min {}, t_max {}, t_step {})",
-                self.t_min, self.t_max, self.t_step
-            ));
-        }
-        if (self.t_max - self.t_min) / self.t_step > 1e7 {
-            return bad("time range holds more than 10 million steps".into());
-        }
-        if !(self.mu > 0.0 && self.mu.is_finite()) {
-            return bad(format!("mu must be positive (got {})", self.mu));
-        }
-        for &s in std::iter::once(&self.similarity).chain(&self.similarity_levels) {
-            if !(s > 0.0 && s <= 1.0) {
-                return bad(format!("similarity must be in (0, 1] (got {s})"));
-            }
-        }
-        if let Some(l) = self.edge_length {
-            if !(l > 0.0 && l.is_finite()) {
-                return bad(format!("edge_length must be positive (got {l})"));
-            }
-        }
-        Ok(())
-    }
-
-    /// The parameters as the report's `params` object.
-    pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
-        let mut m = serde_json::Map::new();
-        let mut put = |k: &str, v: serde_json::Value| {
-            m.insert(k.to_string(), v);
-        };
-        put("eigenpairs", self.eigenpairs.into());
-        put("eigen_tol", self.eigen_tol.into());
-        put("t_min", self.t_min.into());
-        put("t_max", self.t_max.into());
-        put("t_step", self.t_step.into());
-        put("mu", self.mu.into());
-        put("similarity", self.similarity.into());
-        put("similarity_levels", self.similarity_levels.clone().into());
-        put(
-            "refine",
-            match self.refine {
-                Refine::Auto => "auto",
-                Refine::Always => "always",
-                Refine::Never => "never",
-            }
-            .into(),
-        );
-        put(
-            "edge_length",
-            self.edge_length
-                .map_or(serde_json::Value::Null, |l| l.into()),
-        );
-        put("intrinsic_delaunay", self.intrinsic_delaunay.into());
-        put("seed", self.seed.into());
-        put(
-            "method",
-            match self.method {
-                Method::Rims => "rims",
-                Method::Paper => "paper",
-            }
-            .into(),
-        );
-        put("skip_heat", self.skip_heat.into());
-        put(
-            "region_vertices",
-            self.region
-                .as_ref()
-                .map_or(serde_json::Value::Null, |r| r.len().into()),
-        );
-        m
-    }
-}
-
-/// Why a recognition failed.
+/// Why a recognition failed. Each variant keeps the stage's own error, so a host can tell a
+/// non-manifold input ([`Error::Remesh`], [`Error::Mesh`]) from a solver failure
+/// ([`Error::Spectrum`]); [`Error::is_invalid_mesh`] sorts them.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The mesh file could not be read.
@@ -209,18 +31,59 @@ pub enum Error {
     /// The mesh cannot be analysed.
     #[error("invalid mesh: {0}")]
     Mesh(#[from] MeshError),
+    /// The refinement before the heat stages refused the mesh (non-manifold edges or
+    /// vertices, inconsistent orientation: vertex indices are the input's) or its parameters.
+    #[error("refinement: {0}")]
+    Remesh(#[from] RemeshError),
     /// The operator could not be built.
     #[error("operator: {0}")]
     Operator(#[from] OperatorError),
-    /// A numerical stage failed (the eigen solver did not converge, a factorisation failed).
-    #[error("numerical failure: {0}")]
-    Numerical(String),
+    /// The eigen solver failed (no pair converged, a factorisation failed, an eigenvalue was
+    /// skipped).
+    #[error("eigen solver: {0}")]
+    Spectrum(SpectrumError),
+    /// The heat stage failed.
+    #[error("heat: {0}")]
+    Heat(#[from] HeatError),
     /// A parameter is out of range.
     #[error("invalid parameter: {0}")]
     InvalidParams(String),
     /// The progress callback asked to stop.
     #[error("cancelled")]
     Cancelled,
+}
+
+impl From<SpectrumError> for Error {
+    fn from(e: SpectrumError) -> Self {
+        match e {
+            SpectrumError::Cancelled => Error::Cancelled,
+            e => Error::Spectrum(e),
+        }
+    }
+}
+
+impl From<ParamError> for Error {
+    fn from(e: ParamError) -> Self {
+        Error::InvalidParams(e.0)
+    }
+}
+
+impl Error {
+    /// Whether the input mesh itself is at fault (as opposed to a parameter, a solver or the
+    /// reader): invalid geometry or indices, or a topology the refinement cannot take.
+    pub fn is_invalid_mesh(&self) -> bool {
+        match self {
+            Error::Mesh(_) | Error::Operator(_) => true,
+            Error::Remesh(e) => matches!(
+                e,
+                RemeshError::Mesh(_)
+                    | RemeshError::NonManifoldEdge { .. }
+                    | RemeshError::NonManifoldVertex { .. }
+                    | RemeshError::InconsistentOrientation { .. }
+            ),
+            _ => false,
+        }
+    }
 }
 
 /// Receives progress and may cancel: `update` returns false to stop the run, which then ends
@@ -272,13 +135,39 @@ pub fn recognize_file(
     params: &Params,
     progress: &mut dyn Progress,
 ) -> Result<Report, Error> {
+    recognize_file_with(path, &ReadOptions::default(), params, progress)
+}
+
+/// Reads `path` with `options` (e.g. a weld tolerance) and recognizes its features; the
+/// report's `input.path` and `timings_ms.read` are filled.
+pub fn recognize_file_with(
+    path: &Path,
+    options: &ReadOptions,
+    params: &Params,
+    progress: &mut dyn Progress,
+) -> Result<Report, Error> {
+    read_and_recognize(path, options, params, progress).map(|(_, report)| report)
+}
+
+/// [`recognize_file_with`], also returning the mesh read (for outputs drawn on it, such as the
+/// command line's coloured PLY).
+pub fn read_and_recognize(
+    path: &Path,
+    options: &ReadOptions,
+    params: &Params,
+    progress: &mut dyn Progress,
+) -> Result<(Mesh, Report), Error> {
+    params.check()?;
+    if !progress.update("read", 0.0) {
+        return Err(Error::Cancelled);
+    }
     let t = Instant::now();
-    let mesh = crate::io::read_mesh(path)?;
+    let mesh = crate::io::read_mesh_with(path, options)?;
     let read_ms = t.elapsed().as_millis() as u64;
     let mut report = recognize(&mesh, params, progress)?;
     report.input.path = path.display().to_string();
     report.timings_ms.insert("read".into(), read_ms);
-    Ok(report)
+    Ok((mesh, report))
 }
 
 /// Recognizes the features of `mesh`.
@@ -287,50 +176,59 @@ pub fn recognize(
     params: &Params,
     progress: &mut dyn Progress,
 ) -> Result<Report, Error> {
+    recognize_with_signature(mesh, params, progress).map(|r| r.report)
+}
+
+/// What [`recognize_with_signature`] gives: the report, and the heat signature it used.
+pub struct Recognized {
+    /// The report.
+    pub report: Report,
+    /// The working mesh the stages analysed.
+    pub working: WorkingMesh,
+    /// Stages 1 and 2 as recognition computed them; `None` when the heat stages were skipped.
+    pub signature: Option<Signature>,
+}
+
+/// [`recognize`], also returning the heat signature it used (to write it out, e.g. the
+/// command line's `recognize --heat`, as `shape-terra heat` does).
+pub fn recognize_with_signature(
+    mesh: &Mesh,
+    params: &Params,
+    progress: &mut dyn Progress,
+) -> Result<Recognized, Error> {
     params.check()?;
     let mut timer = Timer::new();
-    crate::mesh::validate(mesh)?;
-    if let Some(region) = &params.region {
-        if let Some(&v) = region.iter().find(|&&v| v as usize >= mesh.n_vertices()) {
-            return Err(Error::InvalidParams(format!(
-                "region names vertex {v}, but the mesh has {} vertices",
-                mesh.n_vertices()
-            )));
-        }
-    }
-    // Work on the triangles that can be analysed: degenerate and duplicate ones dropped,
-    // restricted to the region of interest; `to_input` maps working vertices back.
-    let cleaned = crate::mesh::validate::cleaned(mesh);
-    let mut keep = vec![params.region.is_none(); mesh.n_vertices()];
-    if let Some(region) = &params.region {
-        for &v in region {
-            keep[v as usize] = true;
-        }
-    }
-    let (work, to_input) = cleaned.submesh(&keep);
-    if work.n_faces() == 0 {
-        return Err(Error::InvalidParams(
-            "the region of interest holds no whole triangle".into(),
-        ));
-    }
+    let working = working_mesh(mesh, params.region.as_deref())?;
+    let (work, to_input) = (&working.mesh, &working.to_input);
     timer.lap("read");
-    let heat = if params.skip_heat && params.method == Method::Rims {
-        None
+    let (heat, signature) = if params.skip_heat && params.method == Method::Rims {
+        (None, None)
     } else {
-        Some(heat_stages(&work, params, progress, &mut timer)?)
+        let signature = heat_signature(work, params, Upto::Retention, progress)
+            .map_err(|e| remap_vertices(e, to_input))?;
+        for (stage, ms) in &signature.timings_ms {
+            *timer.timings.entry(stage.clone()).or_insert(0) += ms;
+        }
+        if !progress.update("cluster", 0.0) {
+            return Err(Error::Cancelled);
+        }
+        timer.start = Instant::now();
+        let h = islands(work, &signature, params);
+        timer.lap("cluster");
+        (Some(h), Some(signature))
     };
     if !progress.update("features", 0.0) {
         return Err(Error::Cancelled);
     }
     let mut features: Vec<Feature> = match params.method {
         Method::Rims => {
-            let fp = FeatureParams::default();
-            let patches = Patches::new(&work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
-            rims::find(&work, &patches, &fp, cleaned.area())
+            let fp = &params.features;
+            let patches = Patches::new(work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
+            rims::find(work, &patches, fp, working.part_area)
                 .into_iter()
                 .map(|f| {
                     let support = heat.as_ref().map(|h| h.support(&f.vertices));
-                    to_report_feature(&work, f, support, &to_input)
+                    to_report_feature(work, f, support, to_input)
                 })
                 .collect()
         }
@@ -340,7 +238,7 @@ pub fn recognize(
                 .expect("the paper's method runs the heat stages");
             h.candidates
                 .iter()
-                .filter_map(|c| crate::features::paper::feature(&work, c, &to_input))
+                .filter_map(|c| crate::features::paper::feature(work, c, to_input))
                 .collect()
         }
     };
@@ -359,7 +257,7 @@ pub fn recognize(
         .collect::<std::collections::BTreeSet<u32>>()
         .into_iter()
         .collect();
-    Ok(Report {
+    let report = Report {
         schema: SCHEMA.to_string(),
         input: InputInfo {
             path: String::new(),
@@ -371,7 +269,20 @@ pub fn recognize(
         features,
         leftover,
         timings_ms: timer.timings,
+    };
+    Ok(Recognized {
+        report,
+        working,
+        signature,
     })
+}
+
+/// An error of the heat stages with its working-mesh vertex indices taken to the input's.
+fn remap_vertices(e: Error, to_input: &[u32]) -> Error {
+    match e {
+        Error::Remesh(r) => Error::Remesh(in_input(r, to_input)),
+        other => other,
+    }
 }
 
 /// A rim feature of the working mesh as a report feature over the input's vertices.
@@ -428,7 +339,228 @@ fn sort_features(features: &mut [Feature]) {
     }
 }
 
-/// What stages 1 to 4 give the feature stage.
+/// The mesh that the stages analyse: the input with degenerate and duplicate triangles
+/// dropped, restricted to the region of interest, unused vertices removed.
+pub struct WorkingMesh {
+    /// The mesh analysed.
+    pub mesh: Mesh,
+    /// For each vertex of [`Self::mesh`], its index in the input.
+    pub to_input: Vec<u32>,
+    /// Area of the whole input without its degenerate and duplicate triangles (not only the
+    /// region's), in square mesh units: the scale of
+    /// [`crate::features::FeatureParams::max_area_fraction`].
+    pub part_area: f64,
+}
+
+/// Validates `mesh` and builds the [`WorkingMesh`] of `region` (`None`: the whole mesh).
+pub fn working_mesh(mesh: &Mesh, region: Option<&[u32]>) -> Result<WorkingMesh, Error> {
+    crate::mesh::validate(mesh)?;
+    if let Some(region) = region {
+        if let Some(&v) = region.iter().find(|&&v| v as usize >= mesh.n_vertices()) {
+            return Err(Error::InvalidParams(format!(
+                "region names vertex {v}, but the mesh has {} vertices",
+                mesh.n_vertices()
+            )));
+        }
+    }
+    let cleaned = crate::mesh::validate::cleaned(mesh);
+    let mut keep = vec![region.is_none(); mesh.n_vertices()];
+    for &v in region.unwrap_or(&[]) {
+        keep[v as usize] = true;
+    }
+    let (work, to_input) = cleaned.submesh(&keep);
+    if work.n_faces() == 0 {
+        return Err(Error::InvalidParams(
+            "the region of interest holds no whole triangle".into(),
+        ));
+    }
+    Ok(WorkingMesh {
+        mesh: work,
+        to_input,
+        part_area: cleaned.area(),
+    })
+}
+
+/// How far [`heat_signature`] goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Upto {
+    /// Stage 1: the operator and its smallest eigenpairs.
+    Spectrum,
+    /// Stages 1 and 2: also the retention level and value of every vertex.
+    Retention,
+}
+
+/// Stages 1 and 2 on one connected component of the working mesh.
+pub struct ComponentSignature {
+    /// For each vertex of the component, its working-mesh vertex.
+    pub to_work: Vec<u32>,
+    /// The mesh the operator was built on: the component itself, or its refinement when
+    /// [`Params::refine`] asked for one.
+    pub heat_mesh: Mesh,
+    /// Whether [`Self::heat_mesh`] is a refinement.
+    pub refined: bool,
+    /// For each vertex of the component, the vertex of [`Self::heat_mesh`] standing for it
+    /// (itself when not refined).
+    pub stand_in: Vec<u32>,
+    /// The unit-area operator of [`Self::heat_mesh`].
+    pub operator: Operator,
+    /// The eigenpairs used: only those that converged when the solver stopped at its restart
+    /// cap ([`Self::complete`] false).
+    pub spectrum: Spectrum,
+    /// How many eigenpairs were asked for (the parameter, capped at the vertex count).
+    pub asked: usize,
+    /// False when the solver stopped at its cap and fewer pairs converged than were asked.
+    pub complete: bool,
+    /// Stage 2 on [`Self::heat_mesh`]'s vertices, when asked for ([`Upto::Retention`]).
+    pub retention: Option<Retention>,
+}
+
+/// What [`heat_signature`] computed, one entry per connected component of at least 4
+/// vertices (smaller ones carry no signature and are left out).
+pub struct Signature {
+    /// The components analysed.
+    pub components: Vec<ComponentSignature>,
+    /// Milliseconds per stage ("refine", "laplacian", "eigen", "heat").
+    pub timings_ms: BTreeMap<String, u64>,
+}
+
+impl Signature {
+    /// The retention level and value of every working vertex through its stand-in; NaN for
+    /// vertices of components left out. Needs [`Upto::Retention`].
+    pub fn per_working_vertex(&self, n_work: usize) -> (Vec<f64>, Vec<f64>) {
+        let mut level = vec![f64::NAN; n_work];
+        let mut value = vec![f64::NAN; n_work];
+        for c in &self.components {
+            let Some(r) = &c.retention else { continue };
+            for (v, &w) in c.to_work.iter().enumerate() {
+                let s = c.stand_in[v] as usize;
+                level[w as usize] = r.level[s];
+                value[w as usize] = r.value[s];
+            }
+        }
+        (level, value)
+    }
+}
+
+/// Stages 1 and 2 of the method on each connected component of `work`, exactly as
+/// [`recognize`] runs them: the component is refined when [`Params::refine`] says so, its
+/// operator built ([`Params::operator`]), its smallest eigenpairs solved
+/// ([`Params::spectrum`]) and, with [`Upto::Retention`], its retention computed
+/// ([`Params::heat`]). Components are analysed separately, each at its own unit area, as a
+/// disconnected operator would mix their time scales. `shape-terra heat` and `shape-terra
+/// spectrum` call this too, so what they show is what recognition used.
+///
+/// A solver that stops at its restart cap with some converged pairs is not an error: those
+/// pairs are used ([`ComponentSignature::complete`] is false; the heat kernel then starts
+/// later, see [`Retention::first_usable_time`]).
+pub fn heat_signature(
+    work: &Mesh,
+    params: &Params,
+    upto: Upto,
+    progress: &mut dyn Progress,
+) -> Result<Signature, Error> {
+    params.check()?;
+    let mut timer = Timer::new();
+    let (comp, n_comp) = crate::mesh::components(work);
+    let mut components = Vec::new();
+    for c in 0..n_comp as u32 {
+        let keep: Vec<bool> = comp.iter().map(|&x| x == c).collect();
+        let (part, to_work) = work.submesh(&keep);
+        if part.n_vertices() < 4 {
+            continue;
+        }
+        let refined = refine(&part, params).map_err(|e| Error::Remesh(in_input(e, &to_work)))?;
+        timer.lap("refine");
+        let (heat_mesh, stand_in, is_refined) = match refined {
+            Some(r) => (r.mesh, r.input_to_output, true),
+            None => {
+                let identity = (0..part.n_vertices() as u32).collect();
+                (part, identity, false)
+            }
+        };
+        let operator = Operator::new(&heat_mesh, &params.operator)?;
+        timer.lap("laplacian");
+        let mut sp = params.spectrum.clone();
+        sp.k = sp.k.min(heat_mesh.n_vertices());
+        let base = c as f64 / n_comp as f64;
+        // A stop asked for at any progress call counts, also at the solver's last one.
+        let mut stop = false;
+        let solved =
+            smallest_eigenpairs(operator.stiffness.as_ref(), &operator.mass, &sp, &mut |f| {
+                stop |= !progress.update("eigen", base + f / n_comp as f64);
+                !stop
+            });
+        if stop {
+            return Err(Error::Cancelled);
+        }
+        let (spectrum, complete) = match solved {
+            Ok(s) => (s, true),
+            Err(SpectrumError::NotConverged { partial, .. }) if partial.converged > 0 => {
+                let mut s = *partial;
+                let k = s.converged;
+                s.values.truncate(k);
+                s.vectors = s.vectors.as_ref().subcols(0, k).to_owned();
+                s.residuals.truncate(k);
+                (s, false)
+            }
+            Err(e) => return Err(Error::from(e)),
+        };
+        timer.lap("eigen");
+        let retention = match upto {
+            Upto::Spectrum => None,
+            Upto::Retention => {
+                if !progress.update("heat", base) {
+                    return Err(Error::Cancelled);
+                }
+                let r = retention(
+                    &operator.mass,
+                    &spectrum.values,
+                    spectrum.vectors.as_ref(),
+                    &params.heat,
+                )?;
+                timer.lap("heat");
+                Some(r)
+            }
+        };
+        components.push(ComponentSignature {
+            to_work,
+            heat_mesh,
+            refined: is_refined,
+            stand_in,
+            operator,
+            spectrum,
+            asked: sp.k,
+            complete,
+            retention,
+        });
+    }
+    Ok(Signature {
+        components,
+        timings_ms: timer.timings,
+    })
+}
+
+/// A refinement error with its vertex indices taken from the component (`to_work`) to the
+/// working mesh; [`recognize`] takes them on to the input's numbering.
+fn in_input(e: RemeshError, to_outer: &[u32]) -> RemeshError {
+    let m = |v: u32| to_outer.get(v as usize).copied().unwrap_or(v);
+    match e {
+        RemeshError::NonManifoldEdge { a, b, faces } => RemeshError::NonManifoldEdge {
+            a: m(a),
+            b: m(b),
+            faces,
+        },
+        RemeshError::InconsistentOrientation { a, b } => {
+            RemeshError::InconsistentOrientation { a: m(a), b: m(b) }
+        }
+        RemeshError::NonManifoldVertex { vertex } => {
+            RemeshError::NonManifoldVertex { vertex: m(vertex) }
+        }
+        other => other,
+    }
+}
+
+/// What stages 3 and 4 give the feature stage.
 struct HeatResult {
     /// Candidate islands of the multiscale filtering, over the working mesh's vertices.
     candidates: Vec<crate::filtering::Candidate>,
@@ -450,110 +582,33 @@ impl HeatResult {
     }
 }
 
-/// Stages 1 to 4 on each connected component of `work`: operator, spectrum, heat retention,
-/// persistence clustering and multiscale filtering. Components are analysed separately (each
-/// at its own unit area), as a disconnected operator would mix their time scales.
-fn heat_stages(
-    work: &Mesh,
-    params: &Params,
-    progress: &mut dyn Progress,
-    timer: &mut Timer,
-) -> Result<HeatResult, Error> {
-    use crate::filtering::{FilterParams, filter};
-    use crate::heat::{HeatParams, retention};
-    use crate::laplacian::{Operator, OperatorParams};
-    use crate::spectrum::{SpectrumError, SpectrumParams, smallest_eigenpairs};
-    let (comp, n_comp) = crate::mesh::components(work);
+/// Stages 3 and 4 on each component of a signature: persistence clustering and multiscale
+/// filtering on the heat mesh, the islands taken back to the working mesh.
+fn islands(work: &Mesh, signature: &Signature, params: &Params) -> HeatResult {
     let mut candidates = Vec::new();
     let mut in_island = vec![false; work.n_vertices()];
-    for c in 0..n_comp as u32 {
-        let keep: Vec<bool> = comp.iter().map(|&x| x == c).collect();
-        let (part, part_to_work) = work.submesh(&keep);
-        if part.n_vertices() < 4 {
-            continue;
-        }
-        // The heat runs on a refined copy when the part's mesh is too coarse or irregular to
-        // carry a signature; `of_part[v]` is the refined vertex standing for part vertex v.
-        let refined = refine(&part, params)?;
-        timer.lap("refine");
-        let (sub, of_part) = match &refined {
-            Some(r) => (&r.mesh, r.input_to_output.clone()),
-            None => (&part, (0..part.n_vertices() as u32).collect()),
-        };
-        let mut op_params = OperatorParams::default();
-        op_params.intrinsic_delaunay = params.intrinsic_delaunay;
-        let op = Operator::new(sub, &op_params)?;
-        timer.lap("laplacian");
-        let mut sp = SpectrumParams::default();
-        sp.k = params.eigenpairs.min(sub.n_vertices());
-        sp.seed = params.seed;
-        sp.tol = params.eigen_tol;
-        let base = c as f64 / n_comp as f64;
-        // A stop asked for at any progress call counts, also at the solver's last one.
-        let mut stop = false;
-        let solved = smallest_eigenpairs(op.stiffness.as_ref(), &op.mass, &sp, &mut |f| {
-            stop |= !progress.update("eigen", base + f / n_comp as f64);
-            !stop
-        });
-        if stop {
-            return Err(Error::Cancelled);
-        }
-        let spectrum = match solved {
-            Ok(s) => s,
-            Err(SpectrumError::Cancelled) => return Err(Error::Cancelled),
-            Err(SpectrumError::NotConverged { partial, .. }) if partial.converged > 0 => {
-                // Use the pairs that did converge: the heat kernel then starts later
-                // (Retention::first_usable_time), which the report's timings show.
-                let mut s = *partial;
-                let k = s.converged;
-                s.values.truncate(k);
-                s
-            }
-            Err(e) => return Err(Error::Numerical(e.to_string())),
-        };
-        timer.lap("eigen");
-        if !progress.update("heat", base) {
-            return Err(Error::Cancelled);
-        }
-        let k = spectrum.values.len();
-        let mut hp = HeatParams::default();
-        hp.t_min = params.t_min;
-        hp.t_max = params.t_max;
-        hp.t_step = params.t_step;
-        hp.mu = params.mu;
-        let r = retention(
-            &op.mass,
-            &spectrum.values,
-            spectrum.vectors.as_ref().subcols(0, k),
-            &hp,
-        )
-        .map_err(|e| Error::Numerical(e.to_string()))?;
-        timer.lap("heat");
-        if !progress.update("cluster", base) {
-            return Err(Error::Cancelled);
-        }
+    for c in &signature.components {
+        let Some(r) = &c.retention else { continue };
+        let sub = &c.heat_mesh;
         let adj = crate::mesh::Adjacency::new(sub);
-        let mut fp = FilterParams::default();
-        fp.levels = params.similarity_levels.clone();
-        fp.report_level = params.similarity;
-        // Back to the working mesh: a part vertex belongs to an island (or a cluster) when
-        // the refined vertex standing for it does.
+        // Back to the working mesh: a component vertex belongs to an island (or a cluster)
+        // when the heat-mesh vertex standing for it does.
         let mut member = vec![u32::MAX; sub.n_vertices()];
         let mut tag = 0u32;
-        let mut to_part = |set: &[u32]| -> Vec<u32> {
+        let mut to_work = |set: &[u32]| -> Vec<u32> {
             tag += 1;
             for &v in set {
                 member[v as usize] = tag;
             }
-            (0..part.n_vertices())
-                .filter(|&v| member[of_part[v] as usize] == tag)
-                .map(|v| part_to_work[v])
+            (0..c.to_work.len())
+                .filter(|&v| member[c.stand_in[v] as usize] == tag)
+                .map(|v| c.to_work[v])
                 .collect()
         };
-        for mut cand in filter(&adj, &sub.positions, &r.value, &fp) {
-            cand.vertices = to_part(&cand.vertices);
+        for mut cand in filter(&adj, &sub.positions, &r.value, &params.filtering) {
+            cand.vertices = to_work(&cand.vertices);
             for cl in cand.clusters.iter_mut() {
-                *cl = to_part(cl);
+                *cl = to_work(cl);
             }
             cand.tip = nearest(work, &cand.vertices, sub.positions[cand.tip as usize]);
             if cand.vertices.is_empty() {
@@ -564,12 +619,11 @@ fn heat_stages(
             }
             candidates.push(cand);
         }
-        timer.lap("cluster");
     }
-    Ok(HeatResult {
+    HeatResult {
         candidates,
         in_island,
-    })
+    }
 }
 
 /// The working vertex of `set` nearest to `p` (`u32::MAX` for an empty set).
@@ -587,31 +641,21 @@ fn nearest(work: &Mesh, set: &[u32], p: [f64; 3]) -> u32 {
 /// Target edge length of the refinement: the user's, or 1/50 of the bounding-box diagonal.
 fn target_edge(mesh: &Mesh, params: &Params) -> f64 {
     params
+        .refine
         .edge_length
         .unwrap_or_else(|| mesh.bbox().map_or(1.0, |b| b.diagonal()) / 50.0)
 }
 
 /// Refines `part` for the heat stages when [`Params::refine`] says so; `None` keeps it.
-fn refine(part: &Mesh, params: &Params) -> Result<Option<crate::mesh::remesh::Remeshed>, Error> {
+fn refine(part: &Mesh, params: &Params) -> Result<Option<Remeshed>, RemeshError> {
     use crate::mesh::remesh::{EdgeLength, RemeshParams, remesh};
     let target = target_edge(part, params);
-    let needed = match params.refine {
+    let needed = match params.refine.mode {
         Refine::Never => false,
         Refine::Always => true,
         Refine::Auto => {
-            let mut lengths: Vec<f64> = crate::mesh::Adjacency::new(part)
-                .edges
-                .iter()
-                .map(|e| {
-                    crate::mesh::norm(crate::mesh::sub(
-                        part.positions[e[0] as usize],
-                        part.positions[e[1] as usize],
-                    ))
-                })
-                .collect();
-            lengths.sort_by(f64::total_cmp);
-            let q = |f: f64| lengths[((lengths.len() - 1) as f64 * f) as usize];
-            q(0.5) > 2.0 * target || q(0.95) > 8.0 * q(0.05)
+            let q = crate::mesh::EdgeLengths::of(part);
+            q.quantile(0.5) > 2.0 * target || q.quantile(0.95) > 8.0 * q.quantile(0.05)
         }
     };
     if !needed {
@@ -619,9 +663,7 @@ fn refine(part: &Mesh, params: &Params) -> Result<Option<crate::mesh::remesh::Re
     }
     let mut rp = RemeshParams::default();
     rp.target_edge = EdgeLength::Absolute(target);
-    remesh(part, &rp)
-        .map(Some)
-        .map_err(|e| Error::Numerical(format!("refinement failed: {e}")))
+    remesh(part, &rp).map(Some)
 }
 
 #[cfg(test)]
@@ -680,7 +722,7 @@ mod tests {
             .expect("retention")
         };
         let tight = heat(1e-10);
-        let (dv, dl) = retention_change(&heat(Params::default().eigen_tol), &tight);
+        let (dv, dl) = retention_change(&heat(Params::default().spectrum.tol), &tight);
         assert!(
             dv < 1e-6 && dl == 0,
             "value change {dv:e}, {dl} levels changed"

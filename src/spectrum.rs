@@ -83,34 +83,42 @@ use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 use std::time::Instant;
 
-/// Parameters of [`smallest_eigenpairs`].
-#[derive(Clone, Debug)]
+/// Parameters of [`smallest_eigenpairs`]. In the parameter tree of the recognition
+/// ([`crate::params::Params`]) the fields go by the names given in `serde(rename)`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub struct SpectrumParams {
     /// Number of eigenpairs wanted, smallest first. Default 300 (the paper's `K`). A mesh with
     /// fewer vertices gets all of its `n` pairs.
+    #[serde(rename = "eigenpairs")]
     pub k: usize,
     /// Relative residual tolerance `rho` (see the module docs). Default `1e-8`.
+    #[serde(rename = "eigen_tol")]
     pub tol: f64,
     /// Cap on Lanczos restarts; beyond it the solve fails with
     /// [`SpectrumError::NotConverged`] (which still carries what did converge). Default 200.
+    #[serde(rename = "eigen_max_restarts")]
     pub max_iter: usize,
     /// Seed of the random start block, so that runs are reproducible. Default 0.
     pub seed: u64,
     /// Problems with at most this many unknowns are solved densely (`O(n^3)` time, `O(n^2)`
     /// memory). Default 1500.
+    #[serde(rename = "eigen_dense_below")]
     pub dense_below: usize,
     /// Block size of the block Lanczos method: larger than the largest eigenvalue multiplicity
     /// that must be found reliably (a sphere has 1, 3, 5, 7, ...; meshed parts rarely exceed 8).
     /// Larger blocks make the triangular solves and products more efficient but need more
     /// vectors: on a 20k-vertex torus, 300 pairs took 1040 solves at 16 and 1376 at 32 (3.1 s
     /// against 3.7 s when measured, before the row copy of the basis; README). Default 16.
+    #[serde(rename = "eigen_block")]
     pub block: usize,
     /// Largest basis size of the restarted Lanczos method; 0 picks `max(2 k, k + 4 block)`
     /// rounded up to whole blocks. Larger bases restart less but orthogonalise more. Default 0.
+    #[serde(rename = "eigen_subspace")]
     pub subspace: usize,
     /// The shift in units of `1 / area` (`area = sum(mass)`): `sigma = shift / area`. Must be
     /// negative (then `W - sigma M` is positive definite). Default `-1`.
+    #[serde(rename = "eigen_shift")]
     pub shift: f64,
     /// Threads for the factorisation, solves and products: 1 runs sequentially, 0 uses rayon's
     /// global pool (all cores). Default 0.

@@ -151,7 +151,15 @@ fn sphere_spectrum(dir: &Path, r: f64, level: u32) -> Vec<f64> {
     let f = dir.join(format!("sphere-{r}-{level}.obj"));
     let mesh = primitives::icosphere(r, level);
     write_obj(&mesh, &f);
-    let o = run(&["spectrum", p(&f), "--k", "16", "--json", "-"]);
+    let o = run(&[
+        "spectrum",
+        p(&f),
+        "--paper-operator",
+        "--k",
+        "16",
+        "--json",
+        "-",
+    ]);
     // No progress bar (stderr is not a terminal) and no warning.
     assert_eq!(stderr(&o), "");
     let j = json(&ok(o));
@@ -299,7 +307,10 @@ fn heat_writes_a_ply_with_the_retention_of_every_vertex() {
     write_obj(&mesh, &f);
     let out = dir.join("heat.ply");
     let npy = dir.join("record.npy");
-    let args = ["--t-min", "0.02", "--t-max", "0.5", "--t-step", "0.01"];
+    // The icosphere as given (`--refine never`): its 162 vertices are the operator's.
+    let args = [
+        "--t-min", "0.02", "--t-max", "0.5", "--t-step", "0.01", "--refine", "never",
+    ];
     let o = run(&[
         &["heat", p(&f), "--out", p(&out), "--npy", p(&npy)],
         &args[..],
@@ -357,7 +368,7 @@ fn heat_writes_a_ply_with_the_retention_of_every_vertex() {
     let op = shape_terra::laplacian::Operator::new(&mesh, &op_params).unwrap();
     let mut sp = shape_terra::spectrum::SpectrumParams::default();
     sp.k = 300;
-    sp.seed = shape_terra::Params::default().seed;
+    sp.seed = shape_terra::Params::default().spectrum.seed;
     let s = shape_terra::spectrum::smallest_eigenpairs(
         op.stiffness.as_ref(),
         &op.mass,
@@ -404,6 +415,8 @@ fn heat_writes_a_ply_with_the_retention_of_every_vertex() {
         "10",
         "--t-min",
         "0.001",
+        "--refine",
+        "never",
     ]);
     let err = stderr(&o);
     ok(o);
@@ -625,4 +638,90 @@ fn weld_merges_vertices_within_the_tolerance_only() {
     let o = run(&["--weld=-1", "info", p(&path)]);
     assert!(!o.status.success());
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+}
+
+/// `recognize --heat`, `heat` and `spectrum` show one heat signature, the library's
+/// `heat_signature`: on a raw CAD tessellation (refined before the heat stages, with intrinsic
+/// Delaunay flips) the three agree with each other and with the library called directly.
+#[test]
+fn recognize_heat_and_spectrum_show_the_same_signature_on_a_raw_part() {
+    use shape_terra::pipeline::{Upto, heat_signature, working_mesh};
+    let dir = scratch("one-signature");
+    let part = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/block_top/boss_circle.raw.ply"
+    );
+    let mesh = shape_terra::read_mesh(Path::new(part)).unwrap();
+    let mut params = shape_terra::Params::default();
+    params.spectrum.k = 60;
+    let work = working_mesh(&mesh, None).unwrap();
+    let lib = heat_signature(
+        &work.mesh,
+        &params,
+        Upto::Retention,
+        &mut shape_terra::pipeline::Silent,
+    )
+    .unwrap();
+    assert_eq!(lib.components.len(), 1);
+    let c = &lib.components[0];
+    // The raw tessellation is refined: the heat runs on more vertices than the part has.
+    assert!(c.refined && c.heat_mesh.n_vertices() > mesh.n_vertices());
+    let (level, value) = lib.per_working_vertex(work.mesh.n_vertices());
+
+    let from_recognize = dir.join("recognize-heat.ply");
+    let from_heat = dir.join("heat.ply");
+    let j = json(&ok(run(&[
+        "recognize",
+        part,
+        "--json",
+        "-",
+        "--k",
+        "60",
+        "--heat",
+        p(&from_recognize),
+    ])));
+    assert!(j["timings_ms"]["refine"].is_u64(), "{}", j["timings_ms"]);
+    ok(run(&["heat", part, "--k", "60", "--out", p(&from_heat)]));
+    let a = read_ply(&from_recognize);
+    let b = read_ply(&from_heat);
+    for ply in [&a, &b] {
+        let (l, v) = (ply.column("retention_level"), ply.column("retention_value"));
+        assert_eq!(l.len(), mesh.n_vertices());
+        for (w, &i) in work.to_input.iter().enumerate() {
+            let i = i as usize;
+            assert_eq!(l[i], level[w] as f32 as f64, "level of vertex {i}");
+            assert!(
+                (v[i] - value[w]).abs() <= 1e-6 * value[w].abs(),
+                "value of vertex {i}: {} against {}",
+                v[i],
+                value[w]
+            );
+        }
+    }
+    let s = json(&ok(run(&["spectrum", part, "--k", "60", "--json", "-"])));
+    assert_eq!(s["refined"], true);
+    assert_eq!(s["vertices"], c.heat_mesh.n_vertices());
+    assert_eq!(s["params"]["intrinsic_delaunay"], true);
+    let ev: Vec<f64> = s["eigenvalues"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(ev.len(), c.spectrum.values.len());
+    for (x, y) in ev.iter().zip(&c.spectrum.values) {
+        assert!((x - y).abs() <= 1e-9 * y.abs().max(1.0), "{x} against {y}");
+    }
+    // The paper's plain operator is another operator: on the mesh as given.
+    let plain = json(&ok(run(&[
+        "spectrum",
+        part,
+        "--k",
+        "8",
+        "--paper-operator",
+        "--json",
+        "-",
+    ])));
+    assert_eq!(plain["refined"], false);
+    assert_eq!(plain["vertices"], work.mesh.n_vertices());
 }

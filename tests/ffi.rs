@@ -99,9 +99,9 @@ fn small_fixtures() -> Vec<PathBuf> {
 /// stay quick (the comparisons are between implementations, not against truth).
 fn test_params() -> Params {
     let mut p = Params::default();
-    p.eigenpairs = 40;
+    p.spectrum.k = 40;
     // Not the default, so that every path (C setter, harness flag, CLI flag) must carry it.
-    p.eigen_tol = 1e-7;
+    p.spectrum.tol = 1e-7;
     p
 }
 
@@ -109,9 +109,9 @@ unsafe fn c_params(p: &Params) -> *mut st_params {
     let c = st_params_default();
     assert!(!c.is_null());
     unsafe {
-        assert_eq!(st_params_set_eigenpairs(c, p.eigenpairs), st_status::ST_OK);
-        assert_eq!(st_params_set_seed(c, p.seed), st_status::ST_OK);
-        assert_eq!(st_params_set_eigen_tol(c, p.eigen_tol), st_status::ST_OK);
+        assert_eq!(st_params_set_eigenpairs(c, p.spectrum.k), st_status::ST_OK);
+        assert_eq!(st_params_set_seed(c, p.spectrum.seed), st_status::ST_OK);
+        assert_eq!(st_params_set_eigen_tol(c, p.spectrum.tol), st_status::ST_OK);
     }
     c
 }
@@ -345,22 +345,72 @@ fn failures_map_to_their_status_with_a_message() {
             st_params_set_eigenpairs(p, 0),
             st_status::ST_ERR_INVALID_ARGUMENT
         );
-        assert_eq!((*p).params().eigenpairs, 7);
+        assert_eq!((*p).params().spectrum.k, 7);
         assert_eq!(
             st_params_set_time_range(p, 0.5, 0.1, 0.01),
             st_status::ST_ERR_INVALID_ARGUMENT
         );
-        assert_eq!((*p).params().t_min, 0.001);
+        assert_eq!((*p).params().heat.t_min, 0.001);
         assert_eq!(st_params_set_edge_length(p, 2.5), st_status::ST_OK);
-        assert_eq!((*p).params().edge_length, Some(2.5));
+        assert_eq!((*p).params().refine.edge_length, Some(2.5));
         assert_eq!(st_params_set_edge_length(p, 0.0), st_status::ST_OK);
-        assert_eq!((*p).params().edge_length, None);
+        assert_eq!((*p).params().refine.edge_length, None);
         let region = [3u32, 1, 2];
         assert_eq!(
             st_params_set_region(p, region.as_ptr(), 3),
             st_status::ST_OK
         );
         assert_eq!((*p).params().region.as_deref(), Some(&region[..]));
+        st_params_free(p);
+
+        // The parameters read back as JSON: the defaults are the library's own.
+        let p = st_params_default();
+        let read = |p: *const st_params| -> serde_json::Value {
+            serde_json::from_str(CStr::from_ptr(st_params_json(p)).to_str().unwrap()).unwrap()
+        };
+        let defaults = read(p);
+        assert_eq!(
+            defaults,
+            serde_json::Value::Object(Params::default().to_json())
+        );
+        // Every parameter can be set by name; a bad object changes nothing and names the culprit.
+        let set = |p: *mut st_params, text: &str| {
+            let c = CString::new(text).unwrap();
+            st_params_set_json(p, c.as_ptr())
+        };
+        assert_eq!(
+            set(
+                p,
+                r#"{"eigenpairs": 50, "refine": "never", "min_cold_fraction": 0.02}"#
+            ),
+            st_status::ST_OK
+        );
+        let now = read(p);
+        assert_eq!(now["eigenpairs"], 50);
+        assert_eq!(now["refine"], "never");
+        assert_eq!(now["min_cold_fraction"], 0.02);
+        assert_eq!(now["t_min"], defaults["t_min"]);
+        assert_eq!((*p).params().filtering.min_cold_fraction, 0.02);
+        for (bad, named) in [
+            (r#"{"eigenpairs": 10, "mu": -1}"#, "mu"),
+            (r#"{"no_such_knob": 1}"#, "no_such_knob"),
+            (r#"{"eigenpairs": "many"}"#, "eigenpairs"),
+            ("{not json", "not JSON"),
+            ("[1]", "object"),
+        ] {
+            assert_eq!(set(p, bad), st_status::ST_ERR_INVALID_ARGUMENT, "{bad}");
+            assert!(last_error().contains(named), "{bad}: {}", last_error());
+            assert_eq!(read(p), now, "{bad} changed the parameters");
+        }
+        assert_eq!(st_params_set_method(p, 1), st_status::ST_OK);
+        assert_eq!(st_params_set_skip_heat(p, true), st_status::ST_OK);
+        assert_eq!(read(p)["method"], "paper");
+        assert_eq!(read(p)["skip_heat"], true);
+        assert_eq!(
+            st_params_set_method(p, 7),
+            st_status::ST_ERR_INVALID_ARGUMENT
+        );
+        assert!(st_params_json(ptr::null()).is_null());
         st_params_free(p);
 
         assert_eq!(st_test_panic_boundary(), st_status::ST_ERR_INTERNAL);
@@ -606,11 +656,11 @@ fn the_c_error_test_passes() {
 fn harness_args(p: &Params) -> Vec<String> {
     vec![
         "--eigenpairs".into(),
-        p.eigenpairs.to_string(),
+        p.spectrum.k.to_string(),
         "--eigen-tol".into(),
-        p.eigen_tol.to_string(),
+        p.spectrum.tol.to_string(),
         "--seed".into(),
-        p.seed.to_string(),
+        p.spectrum.seed.to_string(),
         "--quiet".into(),
     ]
 }
@@ -661,9 +711,9 @@ fn the_openmesh_harness_gives_the_report_of_the_library_and_of_the_cli() {
             .arg(path)
             .arg("--json")
             .arg(&json)
-            .args(["--eigenpairs", &p.eigenpairs.to_string()])
-            .args(["--eigen-tol", &p.eigen_tol.to_string()])
-            .args(["--seed", &p.seed.to_string()]));
+            .args(["--eigenpairs", &p.spectrum.k.to_string()])
+            .args(["--eigen-tol", &p.spectrum.tol.to_string()])
+            .args(["--seed", &p.spectrum.seed.to_string()]));
         assert!(
             o.status.success(),
             "shape-terra recognize {}: {}",
@@ -710,6 +760,40 @@ fn the_harness_reports_unreadable_files_and_library_errors() {
         .args(["--eigenpairs", "0"]));
     assert_eq!(o.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&o.stderr).contains("eigenpairs"));
+}
+
+/// The harness keeps no defaults of its own: what it prints for its flags is the library's
+/// parameter tree with those flags set.
+#[test]
+fn the_harness_takes_its_parameters_and_defaults_from_the_library() {
+    if skip_cpp() {
+        return;
+    }
+    let o = run(Command::new(harness()).args([
+        "--t-min",
+        "0.002",
+        "--refine",
+        "never",
+        "--levels",
+        "0.8,0.9",
+        "--param",
+        "min_cold_fraction=0.02",
+        "--method",
+        "paper",
+        "--print-params",
+    ]));
+    assert!(o.status.success(), "{o:?}");
+    let got: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut want = Params::default();
+    want.heat.t_min = 0.002;
+    want.refine.mode = shape_terra::params::Refine::Never;
+    want.filtering.levels = vec![0.8, 0.9];
+    want.filtering.min_cold_fraction = 0.02;
+    want.method = shape_terra::params::Method::Paper;
+    assert_eq!(got, Value::Object(want.to_json()));
+    let o = run(Command::new(harness()).args(["--param", "eigen_toll=1", "--print-params"]));
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("eigen_toll"));
 }
 
 fn valgrind(args: &[&std::ffi::OsStr]) -> std::process::Output {
@@ -771,4 +855,68 @@ fn the_c_programs_run_clean_under_valgrind() {
     );
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["schema"], "shape-terra/report/v1");
+}
+
+/// Two icospheres touching at one vertex (input index 41): a non-manifold vertex, which the
+/// refinement before the heat stages cannot take. The library says so as a mesh error naming
+/// the input's vertex, not as a solver failure: `Error::Remesh` in Rust,
+/// `ST_ERR_INVALID_MESH` through the C ABI.
+#[test]
+fn a_non_manifold_vertex_is_an_invalid_mesh_naming_the_input_vertex() {
+    let a = primitives::icosphere(1.0, 1);
+    let p0 = a.positions[0];
+    // B: A reflected through its vertex 0 (so B touches A there only), winding reversed.
+    let mut positions: Vec<[f64; 3]> = a.positions[1..]
+        .iter()
+        .map(|q| [2.0 * p0[0] - q[0], 2.0 * p0[1] - q[1], 2.0 * p0[2] - q[2]])
+        .collect();
+    let nb = positions.len() as u32; // 41: A's vertex 0 comes next, at index 41
+    positions.extend(&a.positions);
+    let b_index = |v: u32| if v == 0 { nb } else { v - 1 };
+    let mut triangles: Vec<[u32; 3]> = a
+        .triangles
+        .iter()
+        .map(|t| [b_index(t[0]), b_index(t[2]), b_index(t[1])])
+        .collect();
+    triangles.extend(a.triangles.iter().map(|t| t.map(|v| v + nb)));
+    let mesh = Mesh {
+        positions,
+        triangles,
+    };
+    let e = shape_terra::recognize(&mesh, &test_params(), &mut Silent).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            shape_terra::Error::Remesh(shape_terra::mesh::remesh::RemeshError::NonManifoldVertex {
+                vertex: 41
+            })
+        ),
+        "{e:?}"
+    );
+    assert!(e.is_invalid_mesh());
+    let xyz: Vec<f64> = mesh.positions.iter().flatten().copied().collect();
+    let tri: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+    unsafe {
+        let mut m = ptr::null_mut();
+        assert_eq!(
+            st_mesh_from_arrays(
+                xyz.as_ptr(),
+                mesh.positions.len(),
+                tri.as_ptr(),
+                mesh.triangles.len(),
+                &mut m
+            ),
+            st_status::ST_OK
+        );
+        let p = c_params(&test_params());
+        let mut r = ptr::null_mut();
+        assert_eq!(
+            st_recognize(m, p, None, ptr::null_mut(), &mut r),
+            st_status::ST_ERR_INVALID_MESH
+        );
+        assert!(r.is_null());
+        assert!(last_error().contains("vertex 41"), "{}", last_error());
+        st_params_free(p);
+        st_mesh_free(m);
+    }
 }

@@ -66,8 +66,35 @@ def test_a_mesh_from_arrays_gives_a_report_v1(lib):
 def test_defaults_shown_to_users_are_the_librarys(lib):
     xyz, tris = cube()
     params = lib.recognize_arrays(xyz, tris)["params"]
-    for k, v in binding.DEFAULTS.items():
-        assert params[k] == v, k
+    d = lib.defaults()
+    # The report's params, less the region's size, are exactly the defaults the binding reads.
+    assert {k: v for k, v in params.items() if k != "region_vertices"} == d
+    for name in ("eigenpairs", "eigen_tol", "t_min", "t_max", "t_step", "mu", "similarity",
+                 "similarity_levels", "refine", "edge_length", "intrinsic_delaunay", "seed",
+                 "method", "skip_heat"):
+        assert name in d, name
+
+
+def test_every_library_parameter_can_be_set_from_python(lib):
+    """Each parameter the library lists goes through Params to the library and comes back in
+    the report: a parameter the binding could not pass fails here."""
+    xyz, tris = cube()
+    d = lib.defaults()
+    changed = {}
+    for name, v in d.items():
+        if isinstance(v, bool):
+            changed[name] = not v if name != "skip_heat" else v
+        elif isinstance(v, int):
+            changed[name] = v + 1
+        elif isinstance(v, float):
+            changed[name] = v * 0.5 if name not in ("eigen_shift",) else v * 2.0
+        else:
+            changed[name] = v
+    # Values that must stay in range or would make the test slow.
+    changed.update(eigenpairs=20, similarity=0.8, method="rims", refine="never", threads=1)
+    got = lib.recognize_arrays(xyz, tris, binding.Params(**changed))["params"]
+    for name, v in changed.items():
+        assert got[name] == v, (name, got[name], v)
 
 
 def test_parameters_reach_the_library(lib):
@@ -147,8 +174,10 @@ def test_out_of_range_parameters_name_the_parameter(lib):
             lib.recognize_arrays(xyz, tris, p)
         assert e.value.status_name == "ST_ERR_INVALID_ARGUMENT", word
         assert word in e.value.message, (word, e.value.message)
-    with pytest.raises(binding.ShapeTerraError, match="refine must be one of"):
+    with pytest.raises(binding.ShapeTerraError, match="sometimes"):
         lib.recognize_arrays(xyz, tris, binding.Params(refine="sometimes"))
+    with pytest.raises(binding.ShapeTerraError, match="no_such_knob"):
+        lib.recognize_arrays(xyz, tris, binding.Params(no_such_knob=1))
 
 
 def test_the_error_message_is_the_failing_threads(lib):
@@ -302,18 +331,14 @@ def test_the_binding_imports_nothing_from_freecad():
     assert r.returncode == 0, r.stdout + r.stderr
 
 
-def test_status_and_refine_codes_match_the_header():
-    """The binding's tables are those of include/shape_terra.h (caught drift fails here)."""
+def test_status_codes_match_the_header():
+    """The binding's table is that of include/shape_terra.h (caught drift fails here)."""
     header = open(os.path.join(os.path.dirname(__file__), "..", "..", "include", "shape_terra.h")).read()
     codes = {int(v): k for k, v in re.findall(r"\b(ST_(?:OK|ERR_[A-Z_]+))\s*=\s*(\d+)", header)}
     assert codes == binding.STATUS_NAMES
-    refine = {k[len("ST_REFINE_"):].lower(): int(v) for k, v in re.findall(r"\b(ST_REFINE_[A-Z]+)\s*=\s*(\d+)", header)}
-    assert refine == binding.REFINE_CODES
     # every entry point the binding relies on is declared
     used = ["st_version", "st_last_error", "st_mesh_read", "st_mesh_from_arrays", "st_mesh_free",
-            "st_params_default", "st_params_free", "st_params_set_eigenpairs", "st_params_set_eigen_tol",
-            "st_params_set_time_range",
-            "st_params_set_mu", "st_params_set_similarity", "st_params_set_edge_length", "st_params_set_refine",
-            "st_params_set_seed", "st_params_set_region", "st_recognize", "st_report_json", "st_report_free"]
+            "st_params_default", "st_params_free", "st_params_set_json", "st_params_json",
+            "st_params_set_region", "st_recognize", "st_report_json", "st_report_free"]
     for name in used:
         assert re.search(r"\b%s\s*\(" % name, header), name

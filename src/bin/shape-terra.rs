@@ -14,10 +14,8 @@ mod common;
 mod heat_cmd;
 #[path = "shape_terra_cli/info.rs"]
 mod info;
-#[path = "shape_terra_cli/numerics.rs"]
-mod numerics;
-#[path = "shape_terra_cli/ply.rs"]
-mod ply;
+#[path = "shape_terra_cli/params_args.rs"]
+mod params_args;
 #[path = "shape_terra_cli/recognize_cmd.rs"]
 mod recognize_cmd;
 #[path = "shape_terra_cli/spectrum_cmd.rs"]
@@ -52,6 +50,8 @@ enum Command {
     Heat(heat_cmd::HeatArgs),
     /// Recognize protrusions and pockets and write the report (report-v1 JSON).
     Recognize(recognize_cmd::RecognizeArgs),
+    /// Print every parameter with its default (or the value the flags give) as JSON.
+    Params(params_args::ParamsArgs),
 }
 
 fn main() -> ExitCode {
@@ -80,6 +80,7 @@ fn main() -> ExitCode {
         Command::Spectrum(a) => spectrum_cmd::run(a, &mut progress),
         Command::Heat(a) => heat_cmd::run(a, &mut progress),
         Command::Recognize(a) => recognize_cmd::run(a, &mut progress),
+        Command::Params(a) => params_args::run(a),
     };
     drop(progress);
     match result {

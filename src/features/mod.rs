@@ -30,7 +30,7 @@ pub mod rims;
 use crate::mesh::{Mesh, dot, normalize, sub};
 
 /// Parameters of the feature stage.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub struct FeatureParams {
     /// Two triangles sharing an edge lie on the same face when their (filtered, see

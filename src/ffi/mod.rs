@@ -55,7 +55,8 @@ pub enum st_status {
     /// byte).
     ST_ERR_PARSE = 3,
     /// The mesh cannot be analysed: non-finite coordinates, triangle indices out of range, no
-    /// triangles, zero area, ...
+    /// triangles, zero area, a non-manifold edge or vertex or an inconsistent orientation where
+    /// the refinement needs a manifold (the message names the input's vertex or edge), ...
     ST_ERR_INVALID_MESH = 4,
     /// A numerical stage failed (the eigen solver did not converge, a factorisation failed).
     ST_ERR_NUMERICAL = 5,
@@ -90,8 +91,8 @@ impl From<Error> for Failure {
         let status = match &e {
             Error::Read(ReadError::Io { .. }) => st_status::ST_ERR_IO,
             Error::Read(ReadError::Parse { .. }) => st_status::ST_ERR_PARSE,
-            Error::Mesh(_) | Error::Operator(_) => st_status::ST_ERR_INVALID_MESH,
-            Error::Numerical(_) => st_status::ST_ERR_NUMERICAL,
+            e if e.is_invalid_mesh() => st_status::ST_ERR_INVALID_MESH,
+            Error::Spectrum(_) | Error::Heat(_) | Error::Remesh(_) => st_status::ST_ERR_NUMERICAL,
             Error::InvalidParams(_) => st_status::ST_ERR_INVALID_ARGUMENT,
             Error::Cancelled => st_status::ST_ERR_CANCELLED,
             // A variant added later and not yet mapped is still reported, as a bug.

@@ -1,7 +1,8 @@
 //! `st_params`: the recognition's parameters, one setter each, checked as they are set.
 
 use super::{Failure, ffi_guard, st_status};
-use crate::pipeline::{Params, Refine};
+use crate::pipeline::{Method, Params, Refine};
+use std::ffi::{CStr, CString, c_char};
 
 /// The parameters of a recognition (see `shape_terra::pipeline::Params` for each one's meaning
 /// and default). Opaque to C; made by [`st_params_default`], freed by [`st_params_free`].
@@ -10,9 +11,30 @@ use crate::pipeline::{Params, Refine};
 /// a setter must not run while another thread uses the object.
 pub struct st_params {
     pub(crate) params: Params,
+    /// [`Params::to_json`] of `params`, NUL-terminated, refreshed by every setter: what
+    /// [`st_params_json`] hands out.
+    json: CString,
 }
 
 impl st_params {
+    /// Wraps `params`.
+    fn new(params: Params) -> Self {
+        let mut p = Self {
+            params: Params::default(),
+            json: CString::default(),
+        };
+        p.set_params(params);
+        p
+    }
+
+    /// Replaces the parameters and their JSON text.
+    fn set_params(&mut self, params: Params) {
+        let text = serde_json::Value::Object(params.to_json()).to_string();
+        // JSON text escapes control characters, so it holds no NUL.
+        self.json = CString::new(text).unwrap_or_default();
+        self.params = params;
+    }
+
     /// The parameters held, for Rust code that receives an `st_params` (tests, embedders).
     pub fn params(&self) -> &Params {
         &self.params
@@ -37,9 +59,7 @@ pub enum st_refine {
 #[unsafe(no_mangle)]
 pub extern "C" fn st_params_default() -> *mut st_params {
     ffi_guard!("st_params_default", [], {
-        Ok(Box::into_raw(Box::new(st_params {
-            params: Params::default(),
-        })))
+        Ok(Box::into_raw(Box::new(st_params::new(Params::default()))))
     })
 }
 
@@ -69,8 +89,8 @@ unsafe fn set(
     let p = unsafe { &mut *params };
     let mut next = p.params.clone();
     change(&mut next)?;
-    next.check().map_err(Failure::from)?;
-    p.params = next;
+    next.check().map_err(|e| Failure::invalid(e.0))?;
+    p.set_params(next);
     Ok(st_status::ST_OK)
 }
 
@@ -83,7 +103,7 @@ pub unsafe extern "C" fn st_params_set_eigenpairs(params: *mut st_params, n: usi
     ffi_guard!("st_params_set_eigenpairs", [params], {
         unsafe {
             set(params, |p| {
-                p.eigenpairs = n;
+                p.spectrum.k = n;
                 Ok(())
             })
         }
@@ -100,7 +120,7 @@ pub unsafe extern "C" fn st_params_set_eigen_tol(params: *mut st_params, tol: f6
     ffi_guard!("st_params_set_eigen_tol", [params], {
         unsafe {
             set(params, |p| {
-                p.eigen_tol = tol;
+                p.spectrum.tol = tol;
                 Ok(())
             })
         }
@@ -122,9 +142,9 @@ pub unsafe extern "C" fn st_params_set_time_range(
     ffi_guard!("st_params_set_time_range", [params], {
         unsafe {
             set(params, |p| {
-                p.t_min = t_min;
-                p.t_max = t_max;
-                p.t_step = t_step;
+                p.heat.t_min = t_min;
+                p.heat.t_max = t_max;
+                p.heat.t_step = t_step;
                 Ok(())
             })
         }
@@ -140,7 +160,7 @@ pub unsafe extern "C" fn st_params_set_mu(params: *mut st_params, mu: f64) -> st
     ffi_guard!("st_params_set_mu", [params], {
         unsafe {
             set(params, |p| {
-                p.mu = mu;
+                p.heat.mu = mu;
                 Ok(())
             })
         }
@@ -159,7 +179,7 @@ pub unsafe extern "C" fn st_params_set_similarity(
     ffi_guard!("st_params_set_similarity", [params], {
         unsafe {
             set(params, |p| {
-                p.similarity = similarity;
+                p.filtering.report_level = similarity;
                 Ok(())
             })
         }
@@ -191,7 +211,7 @@ pub unsafe extern "C" fn st_params_set_similarity_levels(
         };
         unsafe {
             set(params, |p| {
-                p.similarity_levels = v;
+                p.filtering.levels = v;
                 Ok(())
             })
         }
@@ -211,7 +231,7 @@ pub unsafe extern "C" fn st_params_set_edge_length(
     ffi_guard!("st_params_set_edge_length", [params], {
         unsafe {
             set(params, |p| {
-                p.edge_length = if edge_length == 0.0 {
+                p.refine.edge_length = if edge_length == 0.0 {
                     None
                 } else {
                     Some(edge_length)
@@ -242,7 +262,7 @@ pub unsafe extern "C" fn st_params_set_refine(params: *mut st_params, refine: i3
         };
         unsafe {
             set(params, |p| {
-                p.refine = r;
+                p.refine.mode = r;
                 Ok(())
             })
         }
@@ -262,7 +282,7 @@ pub unsafe extern "C" fn st_params_set_intrinsic_delaunay(
     ffi_guard!("st_params_set_intrinsic_delaunay", [params], {
         unsafe {
             set(params, |p| {
-                p.intrinsic_delaunay = on;
+                p.operator.intrinsic_delaunay = on;
                 Ok(())
             })
         }
@@ -278,7 +298,7 @@ pub unsafe extern "C" fn st_params_set_seed(params: *mut st_params, seed: u64) -
     ffi_guard!("st_params_set_seed", [params], {
         unsafe {
             set(params, |p| {
-                p.seed = seed;
+                p.spectrum.seed = seed;
                 Ok(())
             })
         }
@@ -319,5 +339,111 @@ pub unsafe extern "C" fn st_params_set_region(
                 Ok(())
             })
         }
+    })
+}
+
+/// Which stage 5 forms the features: `ST_METHOD_RIMS` (the default: rims of planar host faces,
+/// confirmed by the heat islands) or `ST_METHOD_PAPER` (the paper's stage 5 as written).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_method {
+    /// Rims of planar host faces (the default).
+    ST_METHOD_RIMS = 0,
+    /// The paper's stage 5: the heat islands, SVD axis through their cluster centroids.
+    ST_METHOD_PAPER = 1,
+}
+
+/// How stage 5 forms features: one of [`st_method`], passed as an int so that a value outside
+/// the enum is refused rather than undefined.
+///
+/// # Safety
+/// `params` is NULL or a live `st_params` not used by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_params_set_method(params: *mut st_params, method: i32) -> st_status {
+    ffi_guard!("st_params_set_method", [params], {
+        let m = match method {
+            0 => Method::Rims,
+            1 => Method::Paper,
+            other => {
+                return Err(Failure::invalid(format!(
+                    "st_params_set_method: {other} is not an st_method value (0 or 1)"
+                )));
+            }
+        };
+        unsafe {
+            set(params, |p| {
+                p.method = m;
+                Ok(())
+            })
+        }
+    })
+}
+
+/// Skip the heat stages 1 to 4 (features from the part's faces alone; ignored by
+/// `ST_METHOD_PAPER`, which needs them). Default false.
+///
+/// # Safety
+/// `params` is NULL or a live `st_params` not used by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_params_set_skip_heat(params: *mut st_params, skip: bool) -> st_status {
+    ffi_guard!("st_params_set_skip_heat", [params], {
+        unsafe {
+            set(params, |p| {
+                p.skip_heat = skip;
+                Ok(())
+            })
+        }
+    })
+}
+
+/// Sets any of the parameters from a JSON object of names and values, the names of the
+/// report's `params` object, e.g. `{"eigenpairs": 100, "refine": "never", "t_min": 0.002}`.
+/// Names not given keep their values. The whole object is applied or, on any error (not
+/// UTF-8, not a JSON object, an unknown name, a value of the wrong type or out of range),
+/// nothing is, and the message names the parameter. Every parameter that recognition uses can
+/// be set this way; [`st_params_json`] lists them with their values.
+///
+/// # Safety
+/// `params` is NULL or a live `st_params` not used by another thread; `json` is NULL or a
+/// NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_params_set_json(
+    params: *mut st_params,
+    json: *const c_char,
+) -> st_status {
+    ffi_guard!("st_params_set_json", [params, json], {
+        let text = unsafe { CStr::from_ptr(json) }.to_str().map_err(|e| {
+            Failure::invalid(format!(
+                "st_params_set_json: the text is not UTF-8 (byte {})",
+                e.valid_up_to()
+            ))
+        })?;
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            Failure::invalid(format!(
+                "st_params_set_json: not JSON: {e} (line {}, column {})",
+                e.line(),
+                e.column()
+            ))
+        })?;
+        unsafe {
+            set(params, |p| {
+                p.set_json(&value)
+                    .map_err(|e| Failure::invalid(format!("st_params_set_json: {e}")))
+            })
+        }
+    })
+}
+
+/// The parameters as JSON (UTF-8, NUL-terminated): an object of every parameter by name with
+/// its value, as in the report's `params` (with `region_vertices`, the region's size or null).
+/// Read it from `st_params_default()` for the library's defaults. The text is owned by
+/// `params` and valid until the next setter or `st_params_free` on it; NULL for NULL `params`.
+///
+/// # Safety
+/// `params` is NULL or a live `st_params`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_params_json(params: *const st_params) -> *const c_char {
+    ffi_guard!("st_params_json", [params], {
+        Ok(unsafe { &*params }.json.as_ptr())
     })
 }

@@ -1,5 +1,6 @@
 //! Mesh readers: STL (ascii and binary), PLY (ascii and binary), OBJ, OFF and Nastran bulk data
-//! (the CATIA `.dat` mesh the paper used).
+//! (the CATIA `.dat` mesh the paper used), and the PLY writer of meshes with per-vertex
+//! results ([`write_ply`]: retention, feature colours) for MeshLab.
 //!
 //! Every reader parses bytes, so the same code serves files, the C ABI and the fuzzers, and
 //! reports failures as a [`ParseError`] carrying the line (text formats) or byte offset (binary
@@ -14,8 +15,11 @@ mod nastran;
 mod obj;
 mod off;
 mod ply;
+mod ply_write;
 mod stl;
 mod text;
+
+pub use ply_write::{Property as PlyProperty, write as write_ply};
 
 use std::path::{Path, PathBuf};
 

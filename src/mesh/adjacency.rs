@@ -17,6 +17,57 @@ pub struct Adjacency {
     pub neighbours: Vec<u32>,
 }
 
+/// The lengths of a mesh's unique edges, ascending, in mesh units: the edge statistics of
+/// `shape-terra info` and the refinement's "too coarse or irregular" test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeLengths(pub Vec<f64>);
+
+impl EdgeLengths {
+    /// The lengths of the unique edges of `mesh`.
+    pub fn of(mesh: &Mesh) -> Self {
+        let mut l: Vec<f64> = Adjacency::new(mesh)
+            .edges
+            .iter()
+            .map(|e| {
+                super::norm(super::sub(
+                    mesh.positions[e[0] as usize],
+                    mesh.positions[e[1] as usize],
+                ))
+            })
+            .collect();
+        l.sort_unstable_by(f64::total_cmp);
+        Self(l)
+    }
+
+    /// The length at fraction `f` in [0, 1] of the sorted list (index `floor((n - 1) f)`, no
+    /// interpolation); 0 for a mesh without edges.
+    pub fn quantile(&self, f: f64) -> f64 {
+        match self.0.len() {
+            0 => 0.0,
+            n => self.0[((n - 1) as f64 * f.clamp(0.0, 1.0)) as usize],
+        }
+    }
+
+    /// The median (the mean of the two middle lengths for an even count); 0 when empty.
+    pub fn median(&self) -> f64 {
+        let (l, n) = (&self.0, self.0.len());
+        match n {
+            0 => 0.0,
+            _ if n % 2 == 1 => l[n / 2],
+            _ => 0.5 * (l[n / 2 - 1] + l[n / 2]),
+        }
+    }
+
+    /// The mean length; 0 when empty.
+    pub fn mean(&self) -> f64 {
+        if self.0.is_empty() {
+            0.0
+        } else {
+            self.0.iter().sum::<f64>() / self.0.len() as f64
+        }
+    }
+}
+
 impl Adjacency {
     /// Builds the adjacency of `mesh`. Triangles with a repeated corner contribute only their
     /// distinct edges. Indices must be in range (see [`super::validate`]).

@@ -11,7 +11,7 @@ pub mod remesh;
 pub mod validate;
 pub mod weld;
 
-pub use adjacency::{Adjacency, components};
+pub use adjacency::{Adjacency, EdgeLengths, components};
 pub use validate::{MeshError, Validation, validate};
 
 /// An indexed triangle mesh: positions in the input's own units and counter-clockwise triangles

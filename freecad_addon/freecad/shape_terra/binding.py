@@ -4,7 +4,8 @@ This module imports nothing from FreeCAD, so it works from any Python 3 (plain p
 script, FreeCAD's own interpreter). It turns the C ABI into three things:
 
 * :func:`find_library` / :func:`load`: locate and open ``libshape_terra.so``;
-* :class:`Params`: the recognition parameters, ``None`` meaning "the library's default";
+* :class:`Params`: the recognition parameters by name, sent to the library as JSON
+  (``st_params_set_json``); names, checks and defaults are the library's own;
 * :meth:`Library.recognize`: positions and triangles in, the report-v1 document (a ``dict``)
   out, with a progress callback that may cancel.
 
@@ -18,7 +19,6 @@ import json
 import os
 import sys
 import threading
-from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence
 
 #: Environment variable naming the shared library; it wins over every other setting.
@@ -115,55 +115,25 @@ def find_library(preference: Optional[str] = None) -> str:
     )
 
 
-@dataclass
 class Params:
-    """Recognition parameters; every field left at ``None`` keeps the library's default.
-
-    The defaults the library documents (``shape_terra::Params``) are listed in
-    :data:`DEFAULTS` for display in the task panel.
+    """Recognition parameters by name: the names of the report's ``params`` object (see
+    :meth:`Library.defaults` for every one with its default). A name left out, or given as
+    ``None``, keeps the library's default; the library checks names and values, and refuses an
+    unknown name or a value out of range with a message naming it. ``region``: the vertex
+    indices to analyse (a face selection), ``None`` for all.
     """
 
-    #: Number of smallest eigenpairs of the heat kernel (library default 300).
-    eigenpairs: Optional[int] = None
-    #: Relative residual tolerance of the eigenpairs, in (0, 1) (default 1e-6).
-    eigen_tol: Optional[float] = None
-    #: First time of the retention record at unit surface area (default 0.001).
-    t_min: Optional[float] = None
-    #: Last time of the record (default 1.0).
-    t_max: Optional[float] = None
-    #: Time step of the record (default 0.001).
-    t_step: Optional[float] = None
-    #: Retention threshold mu (default 4).
-    mu: Optional[float] = None
-    #: Similarity at which features are reported, in (0, 1] (default 0.85).
-    similarity: Optional[float] = None
-    #: Target edge length of the library's refinement, in mesh units (default: 1/50 of the
-    #: bounding box diagonal).
-    edge_length: Optional[float] = None
-    #: "auto", "always" or "never" (default "auto").
-    refine: Optional[str] = None
-    #: Seed of the eigen solver's random start (default 0x5EED).
-    seed: Optional[int] = None
-    #: Only these vertex indices are analysed (a face selection); ``None`` for all.
-    region: Optional[Sequence[int]] = field(default=None, repr=False)
+    def __init__(self, region: Optional[Sequence[int]] = None, **values):
+        self.region = region
+        self.values = {k: v for k, v in values.items() if v is not None}
+
+    def __repr__(self):
+        return "Params(%s)" % ", ".join("%s=%r" % kv for kv in sorted(self.values.items()))
 
 
-#: The library's documented defaults, shown to users; ``None`` means "chosen from the mesh".
-DEFAULTS = {
-    "eigenpairs": 300,
-    "eigen_tol": 1e-6,
-    "t_min": 0.001,
-    "t_max": 1.0,
-    "t_step": 0.001,
-    "mu": 4.0,
-    "similarity": 0.85,
-    "edge_length": None,
-    "refine": "auto",
-    "seed": 0x5EED,
-}
-
-#: st_params_set_refine's codes (st_refine: ST_REFINE_AUTO, _ALWAYS, _NEVER).
-REFINE_CODES = {"auto": 0, "always": 1, "never": 2}
+def defaults(preference: Optional[str] = None) -> dict:
+    """Every library parameter with its default, read from the library (``st_params_json``)."""
+    return load(preference).defaults()
 
 
 class Library:
@@ -211,16 +181,8 @@ class Library:
         self.st_mesh_free = fn("st_mesh_free", None, c_p)
         self.st_params_default = fn("st_params_default", c_p)
         self.st_params_free = fn("st_params_free", None, c_p)
-        self.st_params_set_eigenpairs = fn("st_params_set_eigenpairs", ctypes.c_int, c_p, ctypes.c_size_t)
-        self.st_params_set_eigen_tol = fn("st_params_set_eigen_tol", ctypes.c_int, c_p, ctypes.c_double)
-        self.st_params_set_time_range = fn(
-            "st_params_set_time_range", ctypes.c_int, c_p, ctypes.c_double, ctypes.c_double, ctypes.c_double
-        )
-        self.st_params_set_mu = fn("st_params_set_mu", ctypes.c_int, c_p, ctypes.c_double)
-        self.st_params_set_similarity = fn("st_params_set_similarity", ctypes.c_int, c_p, ctypes.c_double)
-        self.st_params_set_edge_length = fn("st_params_set_edge_length", ctypes.c_int, c_p, ctypes.c_double)
-        self.st_params_set_refine = fn("st_params_set_refine", ctypes.c_int, c_p, ctypes.c_int)
-        self.st_params_set_seed = fn("st_params_set_seed", ctypes.c_int, c_p, ctypes.c_uint64)
+        self.st_params_set_json = fn("st_params_set_json", ctypes.c_int, c_p, ctypes.c_char_p)
+        self.st_params_json = fn("st_params_json", ctypes.c_char_p, c_p)
         self.st_params_set_region = fn(
             "st_params_set_region", ctypes.c_int, c_p, ctypes.POINTER(ctypes.c_uint32), ctypes.c_size_t
         )
@@ -283,40 +245,38 @@ class Library:
 
     # -- parameters ----------------------------------------------------------------------
 
+    def defaults(self) -> dict:
+        """Every parameter with its default, as the library reports it (``st_params_json`` of
+        ``st_params_default()``), without ``region_vertices``."""
+        if getattr(self, "_defaults", None) is None:
+            h = self.st_params_default()
+            if not h:
+                raise ShapeTerraError(self.last_error() or "st_params_default returned NULL")
+            try:
+                d = json.loads(self.st_params_json(h).decode("utf-8"))
+            finally:
+                self.st_params_free(h)
+            d.pop("region_vertices", None)
+            self._defaults = d
+        return dict(self._defaults)
+
+    def param_names(self):
+        """The names of every library parameter, sorted."""
+        return sorted(self.defaults())
+
     def _make_params(self, params: Params):
         h = self.st_params_default()
         if not h:
             raise ShapeTerraError(self.last_error() or "st_params_default returned NULL")
         try:
-            p = params
-            if p.eigenpairs is not None:
-                self._check(self.st_params_set_eigenpairs(h, int(p.eigenpairs)), "setting eigenpairs")
-            if p.eigen_tol is not None:
-                self._check(self.st_params_set_eigen_tol(h, float(p.eigen_tol)), "setting eigen_tol")
-            if p.t_min is not None or p.t_max is not None or p.t_step is not None:
-                t_min = DEFAULTS["t_min"] if p.t_min is None else p.t_min
-                t_max = DEFAULTS["t_max"] if p.t_max is None else p.t_max
-                t_step = DEFAULTS["t_step"] if p.t_step is None else p.t_step
-                self._check(
-                    self.st_params_set_time_range(h, float(t_min), float(t_max), float(t_step)),
-                    "setting the time range",
-                )
-            if p.mu is not None:
-                self._check(self.st_params_set_mu(h, float(p.mu)), "setting mu")
-            if p.similarity is not None:
-                self._check(self.st_params_set_similarity(h, float(p.similarity)), "setting similarity")
-            if p.edge_length is not None:
-                self._check(self.st_params_set_edge_length(h, float(p.edge_length)), "setting edge_length")
-            if p.refine is not None:
-                if p.refine not in REFINE_CODES:
-                    raise ShapeTerraError(
-                        "refine must be one of %s (got %r)" % (", ".join(REFINE_CODES), p.refine)
-                    )
-                self._check(self.st_params_set_refine(h, REFINE_CODES[p.refine]), "setting refine")
-            if p.seed is not None:
-                self._check(self.st_params_set_seed(h, int(p.seed)), "setting seed")
-            if p.region is not None:
-                reg = array.array("I" if array.array("I").itemsize == 4 else "L", p.region)
+            if params.values:
+                try:
+                    text = json.dumps(params.values, allow_nan=False)
+                except (TypeError, ValueError) as e:
+                    raise ShapeTerraError("parameters cannot be sent to the library: %s" % e)
+                self._check(self.st_params_set_json(h, text.encode("utf-8")), "setting the parameters")
+            if params.region is not None:
+                reg = array.array("I" if array.array("I").itemsize == 4 else "L", params.region)
                 buf = (ctypes.c_uint32 * len(reg)).from_buffer(reg) if len(reg) else None
                 self._check(
                     self.st_params_set_region(h, ctypes.cast(buf, ctypes.POINTER(ctypes.c_uint32)), len(reg)),

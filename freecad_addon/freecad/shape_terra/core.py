@@ -26,9 +26,6 @@ PREF_PATH = "User parameter:BaseApp/Preferences/Mod/ShapeTerra"
 #: Default maximum edge length of the tessellation of solids, in mm.
 DEFAULT_MAX_LENGTH = 2.0
 
-#: Names of the keyword parameters that :func:`recognize` forwards to the library.
-PARAM_NAMES = ("eigenpairs", "t_min", "t_max", "t_step", "mu", "similarity", "edge_length", "refine", "seed")
-
 #: Colour of mesh triangles that belong to no feature.
 LEFTOVER_COLOR = (0.78, 0.78, 0.78)
 
@@ -294,14 +291,16 @@ class Job:
         return self.done()
 
 
-def make_params(region=None, **params):
-    """binding.Params from keyword arguments, rejecting unknown names with a clear message."""
-    unknown = sorted(set(params) - set(PARAM_NAMES))
+def make_params(region=None, library=None, **params):
+    """binding.Params from keyword arguments, rejecting names the library does not have (its
+    own list, ``st_params_json``) with a clear message."""
+    known = (library or load_library()).param_names()
+    unknown = sorted(set(params) - set(known))
     if unknown:
         raise TypeError(
-            "unknown Shape Terra parameter(s) %s; known: %s" % (", ".join(unknown), ", ".join(PARAM_NAMES))
+            "unknown Shape Terra parameter(s) %s; known: %s" % (", ".join(unknown), ", ".join(known))
         )
-    return binding.Params(region=region, **{k: v for k, v in params.items() if v is not None})
+    return binding.Params(region=region, **params)
 
 
 # -- results out ------------------------------------------------------------------------
@@ -531,15 +530,16 @@ def recognize(obj, faces=None, max_length=DEFAULT_MAX_LENGTH, progress=None, can
     ``faces``: sub-element names restricting the analysis ("Face3" for solids, "Facet12" for
     meshes); ``max_length``: tessellation edge length of solids in mm (default 2);
     ``progress(stage, fraction)`` and ``cancel`` (a threading.Event) as in binding; the other
-    keywords are the library parameters (eigenpairs, eigen_tol, similarity, t_min, t_max,
-    t_step, mu, edge_length, refine, seed). Raises binding.ShapeTerraError (or InputError) with a clear
+    keywords are the library parameters, by the names of the report's ``params``
+    (``binding.defaults()`` lists every one: eigenpairs, eigen_tol, similarity, t_min, t_max,
+    t_step, mu, edge_length, refine, seed, method, skip_heat, ...). Raises binding.ShapeTerraError (or InputError) with a clear
     message on failure, leaving the document unchanged.
     """
     if obj is None or getattr(obj, "Document", None) is None:
         raise InputError("recognize needs a document object (got %r)" % (obj,))
     data = mesh_data_of(obj, max_length, progress, cancel)
     region = region_of(data, faces)
-    p = make_params(region=region, **params)
+    p = make_params(region=region, library=library, **params)
     job = Job(data, p, library, progress, cancel)
     job.run()
     if job.error is not None:

@@ -53,7 +53,7 @@ class RecognizePanel:
 
         box = QtGui.QGroupBox("Parameters")
         form = QtGui.QFormLayout(box)
-        d = binding.DEFAULTS
+        d = core.load_library().defaults()
 
         def dspin(lo, hi, step, decimals, value, suffix=""):
             s = QtGui.QDoubleSpinBox()
@@ -112,7 +112,7 @@ class RecognizePanel:
         return w
 
     def restore_defaults(self):
-        d = binding.DEFAULTS
+        d = core.load_library().defaults()
         self.max_length.setValue(core.DEFAULT_MAX_LENGTH)
         self.eigenpairs.setValue(d["eigenpairs"])
         self.similarity.setValue(d["similarity"])

@@ -1,5 +1,5 @@
 //! What every subcommand shares: the error type, output destinations, the guard against
-//! overwriting the input, and the mesh preparation that the numerical stages need.
+//! overwriting the input, and reading with the global options.
 
 use shape_terra::Mesh;
 use shape_terra::io::ReadError;
@@ -60,6 +60,24 @@ pub enum CliError {
 }
 
 impl CliError {
+    /// A failure of the library's pipeline on the mesh in `path`, as one line naming it.
+    pub fn from_pipeline(path: &Path, e: shape_terra::Error) -> Self {
+        use shape_terra::Error;
+        match e {
+            Error::Read(e) => CliError::Read(e),
+            Error::Mesh(source) => CliError::InvalidMesh {
+                path: path.to_path_buf(),
+                source,
+            },
+            Error::InvalidParams(m) => CliError::Params(m),
+            Error::Operator(e) => CliError::stage(path, "laplacian", e),
+            Error::Remesh(e) => CliError::stage(path, "refinement", e),
+            Error::Spectrum(e) => CliError::stage(path, "eigen", e),
+            Error::Heat(e) => CliError::stage(path, "heat", e),
+            other => CliError::stage(path, "recognize", other),
+        }
+    }
+
     /// A failure of `stage` on the mesh in `path`.
     pub fn stage(path: &Path, stage: &'static str, message: impl ToString) -> Self {
         CliError::Stage {
@@ -153,32 +171,16 @@ pub fn print_stdout(text: &str) -> Result<(), CliError> {
     write_output(Path::new("-"), |w| w.write_all(text.as_bytes()))
 }
 
-/// A mesh ready for the operator: degenerate and duplicate triangles dropped and unused
-/// vertices removed, with the way back to the input's own vertex numbering.
-pub struct Prepared {
-    /// The mesh that the operator is built on.
-    pub mesh: Mesh,
-    /// For each vertex of [`Self::mesh`], its index in the input.
-    pub input_index: Vec<u32>,
-}
-
-/// Validates the input (refusing what cannot be analysed) and prepares it for the operator.
-pub fn prepare(path: &Path, mesh: &Mesh) -> Result<Prepared, CliError> {
-    shape_terra::mesh::validate(mesh).map_err(|source| CliError::InvalidMesh {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let clean = shape_terra::mesh::validate::cleaned(mesh);
-    let keep = vec![true; clean.n_vertices()];
-    let (mesh, input_index) = clean.submesh(&keep);
-    Ok(Prepared { mesh, input_index })
+/// The read options of every command (the global `--weld`).
+pub fn read_options() -> shape_terra::io::ReadOptions {
+    let mut options = shape_terra::io::ReadOptions::default();
+    options.weld_tolerance = WELD.get().copied().flatten();
+    options
 }
 
 /// Reads the mesh in `path` (any supported format).
 pub fn read(path: &Path) -> Result<Mesh, CliError> {
-    let mut options = shape_terra::io::ReadOptions::default();
-    options.weld_tolerance = WELD.get().copied().flatten();
-    Ok(shape_terra::io::read_mesh_with(path, &options)?)
+    Ok(shape_terra::io::read_mesh_with(path, &read_options())?)
 }
 
 /// The global `--weld` tolerance, set once by `main` before any command runs.

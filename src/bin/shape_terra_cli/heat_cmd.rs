@@ -1,24 +1,21 @@
 //! `shape-terra heat`: each vertex's retention level and value, as a PLY to look at in MeshLab.
+//! The retention is the library's `heat_signature`, the one `recognize` uses: same refinement,
+//! components, operator, spectrum and parameters, so the PLY shows what recognition saw.
 
 use crate::bars::Bars;
-use crate::common::{CliError, is_stdout, prepare, read, refuse_overwrite, write_output};
-use crate::numerics::{MassArg, operator_and_spectrum};
-use crate::ply::{self, Property};
-use shape_terra::heat::{CellWeight, HeatParams, retention, write_record_npy};
-use shape_terra::spectrum::SpectrumParams;
+use crate::common::{CliError, is_stdout, read, refuse_overwrite, write_output};
+use crate::params_args::ParamArgs;
+use shape_terra::Mesh;
+use shape_terra::Params;
+use shape_terra::heat::{Record, write_npy_header};
+use shape_terra::io::{PlyProperty as Property, write_ply};
+use shape_terra::pipeline::{Signature, Upto, WorkingMesh, heat_signature, working_mesh};
+use std::path::Path;
 use std::path::PathBuf;
 
-/// Value written for vertices that no triangle of positive area uses (they are not analysed).
+/// Value written for vertices that are not analysed: used by no triangle of positive area, or
+/// in a component of fewer than 4 vertices.
 pub const NOT_ANALYSED: f32 = -1.0;
-
-/// The cell weight of the retention, as named on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum CellArg {
-    /// The mean cell `1 / N` for every vertex (default; see `shape_terra::heat`).
-    Mean,
-    /// The vertex's own Voronoi area (the paper's, literal).
-    Voronoi,
-}
 
 /// Which retention quantity the PLY's `quality` property copies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -34,50 +31,23 @@ pub enum QualityArg {
 pub struct HeatArgs {
     /// The mesh (STL, PLY, OBJ, OFF or Nastran bulk data).
     pub mesh: PathBuf,
-    /// The output PLY (binary little-endian) with per-vertex `retention_level`,
-    /// `retention_value` and `quality` (a copy of one of them, see --quality). Vertices used by
-    /// no triangle of positive area get -1.
+    /// The output PLY (binary little-endian): the input mesh with per-vertex
+    /// `retention_level`, `retention_value` and `quality` (a copy of one of them, see
+    /// --quality). A vertex of a refined part carries the retention of the refined vertex
+    /// standing for it, as recognition reads it. Vertices not analysed get -1.
     #[arg(long, value_name = "OUT.ply")]
     pub out: PathBuf,
     /// What the `quality` property copies. MeshLab shows `quality` (Colorize by vertex
     /// quality) but, as of MeshLab 2025.07, does not load other PLY properties.
     #[arg(long, value_enum, default_value_t = QualityArg::Level)]
     pub quality: QualityArg,
-    /// Also write the full record R_x(t) (rows: analysed vertices, columns: times, float32) as
-    /// a NumPy .npy file.
+    /// Also write the full record R_x(t) as a NumPy .npy file (float32): a row per input
+    /// vertex (that of its stand-in when refined; NaN for vertices not analysed), a column per
+    /// recorded time.
     #[arg(long, value_name = "RECORD.npy")]
     pub npy: Option<PathBuf>,
-    /// Number of smallest eigenpairs of the heat kernel.
-    #[arg(long, default_value_t = shape_terra::Params::default().eigenpairs)]
-    pub k: usize,
-    /// Relative residual tolerance of the eigenpairs (the retention needs no more than the
-    /// default; see `shape-terra spectrum --tol` for tighter spectra).
-    #[arg(long, default_value_t = shape_terra::Params::default().eigen_tol)]
-    pub tol: f64,
-    /// First recorded time, at unit surface area.
-    #[arg(long, default_value_t = shape_terra::Params::default().t_min)]
-    pub t_min: f64,
-    /// Last recorded time, at unit surface area.
-    #[arg(long, default_value_t = shape_terra::Params::default().t_max)]
-    pub t_max: f64,
-    /// Time step of the record.
-    #[arg(long, default_value_t = shape_terra::Params::default().t_step)]
-    pub t_step: f64,
-    /// Retention threshold, a multiple of the mean cell's equilibrium share 1/N.
-    #[arg(long, default_value_t = shape_terra::Params::default().mu)]
-    pub mu: f64,
-    /// Cell weight of the retention.
-    #[arg(long, value_enum, default_value_t = CellArg::Mean)]
-    pub cell: CellArg,
-    /// Vertex area used as the mass.
-    #[arg(long, value_enum, default_value_t = MassArg::MixedVoronoi)]
-    pub mass: MassArg,
-    /// Build the operator on the mesh as given, without intrinsic Delaunay flips.
-    #[arg(long)]
-    pub no_intrinsic_delaunay: bool,
-    /// Seed of the eigen solver's random start block.
-    #[arg(long, default_value_t = shape_terra::Params::default().seed)]
-    pub seed: u64,
+    #[command(flatten)]
+    pub params: ParamArgs,
 }
 
 /// Runs `heat`.
@@ -86,111 +56,116 @@ pub fn run(args: &HeatArgs, bars: &mut Bars) -> Result<(), CliError> {
     if let Some(npy) = &args.npy {
         refuse_overwrite(&args.mesh, npy)?;
     }
-    let mut check = shape_terra::Params::default();
-    check.eigenpairs = args.k;
-    check.eigen_tol = args.tol;
-    check.t_min = args.t_min;
-    check.t_max = args.t_max;
-    check.t_step = args.t_step;
-    check.mu = args.mu;
-    check
-        .check()
-        .map_err(|e| CliError::Params(e.to_string().replace("invalid parameter: ", "")))?;
+    let mut params = Params::default();
+    args.params.apply(&mut params)?;
     bars.set("read", 0.0);
     let mesh = read(&args.mesh)?;
-    let prepared = prepare(&args.mesh, &mesh)?;
-    let mut sp = SpectrumParams::default();
-    sp.k = args.k;
-    sp.seed = args.seed;
-    sp.tol = args.tol;
-    let solved = operator_and_spectrum(
-        &args.mesh,
-        &prepared,
-        args.mass,
-        !args.no_intrinsic_delaunay,
-        &sp,
-        bars,
-    )?;
-    let s = &solved.spectrum;
-    let used = if solved.complete {
-        s.values.len()
-    } else {
-        s.converged
-    };
-    if used == 0 {
-        return Err(CliError::stage(
-            &args.mesh,
-            "eigen",
-            "no eigenpair converged",
-        ));
+    let fail = |e| CliError::from_pipeline(&args.mesh, e);
+    let work = working_mesh(&mesh, None).map_err(fail)?;
+    let signature = heat_signature(&work.mesh, &params, Upto::Retention, bars).map_err(fail)?;
+    for c in &signature.components {
+        let r = c.retention.as_ref().expect("asked for the retention");
+        let used = c.spectrum.values.len();
+        if !c.complete {
+            eprintln!(
+                "warning: {}: only {used} of {} eigenpairs converged; the retention uses those",
+                args.mesh.display(),
+                c.asked
+            );
+        }
+        if params.heat.t_min < r.first_usable_time {
+            eprintln!(
+                "warning: t_min {} is below {:.4}, the first time {used} eigenpairs represent the \
+                 heat kernel to 1e-4: {} recorded times are truncated (raise --eigenpairs or \
+                 --t-min)",
+                params.heat.t_min, r.first_usable_time, r.truncated_times
+            );
+        }
+        if r.never_dropped > 0 {
+            eprintln!(
+                "note: {} vertices stayed above the threshold until t_max (their level is censored)",
+                r.never_dropped
+            );
+        }
     }
-    if !solved.complete {
-        eprintln!(
-            "warning: {}: only {used} of {} eigenpairs converged; the retention uses those",
-            args.mesh.display(),
-            args.k
-        );
-    }
-    let values = &s.values[..used];
-    let vectors = s.vectors.as_ref().subcols(0, used);
-    let mut hp = HeatParams::default();
-    hp.t_min = args.t_min;
-    hp.t_max = args.t_max;
-    hp.t_step = args.t_step;
-    hp.mu = args.mu;
-    hp.cell = match args.cell {
-        CellArg::Mean => CellWeight::Mean,
-        CellArg::Voronoi => CellWeight::Voronoi,
-    };
-    bars.set("heat", 0.0);
-    let r = retention(&solved.operator.mass, values, vectors, &hp)
-        .map_err(|e| CliError::stage(&args.mesh, "heat", e))?;
-    if args.t_min < r.first_usable_time {
-        eprintln!(
-            "warning: t_min {} is below {:.4}, the first time {used} eigenpairs represent the heat \
-             kernel to 1e-4: {} recorded times are truncated (raise --k or --t-min)",
-            args.t_min, r.first_usable_time, r.truncated_times
-        );
-    }
-    if r.never_dropped > 0 {
-        eprintln!(
-            "note: {} vertices stayed above the threshold until t_max (their level is censored)",
-            r.never_dropped
-        );
-    }
+    write_heat_ply(&args.out, &mesh, &work, &signature, args.quality)?;
     let n = mesh.n_vertices();
+    if let Some(npy) = &args.npy {
+        // For each input vertex, the record and the row standing for it.
+        let mut rows: Vec<Option<(usize, usize)>> = vec![None; n];
+        let mut records = Vec::new();
+        for (i, c) in signature.components.iter().enumerate() {
+            let s = &c.spectrum;
+            let record = Record::new(
+                &c.operator.mass,
+                &s.values,
+                s.vectors.as_ref(),
+                &params.heat,
+            )
+            .map_err(|e| CliError::stage(&args.mesh, "heat", e))?;
+            records.push(record);
+            for (v, &w) in c.to_work.iter().enumerate() {
+                rows[work.to_input[w as usize] as usize] = Some((i, c.stand_in[v] as usize));
+            }
+        }
+        let n_times = params.heat.times().len();
+        if rows.iter().any(Option::is_none) && !is_stdout(npy) {
+            eprintln!(
+                "note: {} of the {n} rows of the record are NaN (vertices not analysed)",
+                rows.iter().filter(|r| r.is_none()).count()
+            );
+        }
+        write_output(npy, |w| {
+            write_npy_header(w, n, n_times)?;
+            let mut row = vec![f64::NAN; n_times];
+            let mut bytes = Vec::with_capacity(4 * n_times);
+            for r in &rows {
+                match r {
+                    Some((i, x)) => records[*i].row(*x, &mut row),
+                    None => row.iter_mut().for_each(|r| *r = f64::NAN),
+                }
+                bytes.clear();
+                for &x in &row {
+                    bytes.extend_from_slice(&(x as f32).to_le_bytes());
+                }
+                w.write_all(&bytes)?;
+            }
+            Ok(())
+        })?;
+    }
+    bars.finish();
+    Ok(())
+}
+
+/// Writes `mesh` with the retention of `signature` (computed on `work`) per input vertex as a
+/// PLY: `retention_level`, `retention_value` and `quality` (a copy of one of them).
+pub fn write_heat_ply(
+    out: &Path,
+    mesh: &Mesh,
+    work: &WorkingMesh,
+    signature: &Signature,
+    quality: QualityArg,
+) -> Result<(), CliError> {
+    let n = mesh.n_vertices();
+    let (work_level, work_value) = signature.per_working_vertex(work.mesh.n_vertices());
     let mut level = vec![NOT_ANALYSED; n];
     let mut value = vec![NOT_ANALYSED; n];
-    for (i, &v) in prepared.input_index.iter().enumerate() {
-        level[v as usize] = r.level[i] as f32;
-        value[v as usize] = r.value[i] as f32;
+    for (w, &v) in work.to_input.iter().enumerate() {
+        if work_level[w].is_finite() {
+            level[v as usize] = work_level[w] as f32;
+            value[v as usize] = work_value[w] as f32;
+        }
     }
-    bars.set("write", 0.0);
     let props = [
         Property::Float("retention_level", &level),
         Property::Float("retention_value", &value),
         Property::Float(
             "quality",
-            match args.quality {
+            match quality {
                 QualityArg::Level => &level,
                 QualityArg::Value => &value,
             },
         ),
     ];
-    write_output(&args.out, |w| ply::write(w, &mesh, &props))?;
-    if let Some(npy) = &args.npy {
-        if prepared.mesh.n_vertices() != n && !is_stdout(npy) {
-            eprintln!(
-                "note: the record's {} rows are the analysed vertices ({} of the input's {n} are \
-                 used by no triangle of positive area)",
-                prepared.mesh.n_vertices(),
-                n - prepared.mesh.n_vertices()
-            );
-        }
-        write_output(npy, |w| {
-            write_record_npy(w, &solved.operator.mass, values, vectors, &hp)
-        })?;
-    }
-    bars.finish();
-    Ok(())
+    write_output(out, |w| write_ply(w, mesh, &props))
 }

@@ -1,7 +1,7 @@
 //! `shape-terra info`: what a mesh is made of and what is wrong with it.
 
 use crate::common::{CliError, is_stdout, print_stdout, read, refuse_overwrite, write_output};
-use shape_terra::mesh::{Adjacency, Validation, norm, sub, validate};
+use shape_terra::mesh::{EdgeLengths, Validation, validate};
 use std::path::PathBuf;
 
 /// Arguments of `info`.
@@ -26,34 +26,13 @@ struct EdgeStats {
 }
 
 fn edge_stats(mesh: &shape_terra::Mesh) -> EdgeStats {
-    let adj = Adjacency::new(mesh);
-    let mut l: Vec<f64> = adj
-        .edges
-        .iter()
-        .map(|e| {
-            norm(sub(
-                mesh.positions[e[0] as usize],
-                mesh.positions[e[1] as usize],
-            ))
-        })
-        .collect();
-    l.sort_unstable_by(f64::total_cmp);
-    let n = l.len();
-    let median = match n {
-        0 => 0.0,
-        _ if n % 2 == 1 => l[n / 2],
-        _ => 0.5 * (l[n / 2 - 1] + l[n / 2]),
-    };
+    let l = EdgeLengths::of(mesh);
     EdgeStats {
-        count: n,
-        min: l.first().copied().unwrap_or(0.0),
-        median,
-        mean: if n > 0 {
-            l.iter().sum::<f64>() / n as f64
-        } else {
-            0.0
-        },
-        max: l.last().copied().unwrap_or(0.0),
+        count: l.0.len(),
+        min: l.0.first().copied().unwrap_or(0.0),
+        median: l.median(),
+        mean: l.mean(),
+        max: l.0.last().copied().unwrap_or(0.0),
     }
 }
 

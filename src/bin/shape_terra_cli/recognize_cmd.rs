@@ -2,54 +2,11 @@
 
 use crate::bars::Bars;
 use crate::common::{CliError, read, refuse_overwrite, write_output};
-use crate::ply::{self, Property};
-use shape_terra::pipeline::{Error, Params, Refine};
+use crate::params_args::ParamArgs;
+use shape_terra::Params;
+use shape_terra::io::{PlyProperty as Property, write_ply};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// When to refine the mesh first, as named on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum RefineArg {
-    /// When the mesh is too coarse or too irregular for a heat signature.
-    Auto,
-    /// Always remesh to the target edge length.
-    Always,
-    /// Never: analyse the mesh as given (the paper's behaviour).
-    Never,
-}
-
-fn default_refine() -> RefineArg {
-    match Params::default().refine {
-        Refine::Always => RefineArg::Always,
-        Refine::Never => RefineArg::Never,
-        _ => RefineArg::Auto,
-    }
-}
-
-/// A comma-separated list of similarity levels.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Levels(pub Vec<f64>);
-
-impl std::str::FromStr for Levels {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        s.split(',')
-            .map(|w| {
-                w.trim()
-                    .parse::<f64>()
-                    .map_err(|_| format!("{w:?} is not a number"))
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map(Levels)
-    }
-}
-
-impl std::fmt::Display for Levels {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let words: Vec<String> = self.0.iter().map(|x| x.to_string()).collect();
-        write!(f, "{}", words.join(","))
-    }
-}
 
 /// Arguments of `recognize`.
 #[derive(Debug, clap::Args)]
@@ -63,62 +20,27 @@ pub struct RecognizeArgs {
     /// leftover vertices; `feature` holds the feature id, -1 for leftover) as a PLY.
     #[arg(long, value_name = "OUT.ply")]
     pub colored: Option<PathBuf>,
-    /// Number of smallest eigenpairs of the heat kernel.
-    #[arg(long, default_value_t = Params::default().eigenpairs)]
-    pub eigenpairs: usize,
-    /// Relative residual tolerance of the eigenpairs.
-    #[arg(long, default_value_t = Params::default().eigen_tol)]
-    pub eigen_tol: f64,
-    /// First time of the retention record, at unit surface area.
-    #[arg(long, default_value_t = Params::default().t_min)]
-    pub t_min: f64,
-    /// Last time of the retention record, at unit surface area.
-    #[arg(long, default_value_t = Params::default().t_max)]
-    pub t_max: f64,
-    /// Time step of the record.
-    #[arg(long, default_value_t = Params::default().t_step)]
-    pub t_step: f64,
-    /// Retention threshold, a multiple of the mean cell's equilibrium share 1/N.
-    #[arg(long, default_value_t = Params::default().mu)]
-    pub mu: f64,
-    /// Similarity of the persistence clustering at which features are reported, in (0, 1].
-    #[arg(long, default_value_t = Params::default().similarity)]
-    pub similarity: f64,
-    /// Similarity levels scanned by the multiscale filtering, comma separated.
-    #[arg(long, value_name = "S1,S2,...", default_value_t = Levels(Params::default().similarity_levels))]
-    pub levels: Levels,
-    /// When to refine the mesh before the heat stage.
-    #[arg(long, value_enum, default_value_t = default_refine())]
-    pub refine: RefineArg,
-    /// Target edge length of the refinement, in mesh units [default: 1/50 of the bounding box
-    /// diagonal].
-    #[arg(long, value_name = "LENGTH")]
-    pub edge_length: Option<f64>,
-    /// Build the operator on the mesh as given, without intrinsic Delaunay flips.
-    #[arg(long)]
-    pub no_intrinsic_delaunay: bool,
-    /// Seed of the eigen solver's random start block.
-    #[arg(long, default_value_t = Params::default().seed)]
-    pub seed: u64,
+    /// Also write the heat retention that recognition used as a PLY, the same file
+    /// `shape-terra heat --out` writes for these parameters (nothing when the heat stages are
+    /// skipped).
+    #[arg(long, value_name = "OUT.ply")]
+    pub heat: Option<PathBuf>,
+    #[command(flatten)]
+    pub params: ParamArgs,
     /// Analyse only these input vertices: a file of vertex indices separated by white space.
     #[arg(long, value_name = "FILE")]
     pub region: Option<PathBuf>,
-    /// How stage 5 forms features: `rims` (rims of planar host faces, confirmed by the heat
-    /// islands) or `paper` (the heat islands as they are, SVD axis through cluster centroids).
-    #[arg(long, value_enum, default_value_t = MethodArg::Rims)]
-    pub method: MethodArg,
+    #[arg(
+        long,
+        value_name = "METHOD",
+        help = "How stage 5 forms features: `rims` (rims of \
+          planar host faces, confirmed by the heat islands) or `paper` (the heat islands as they \
+          are, SVD axis through cluster centroids) [default: rims]"
+    )]
+    pub method: Option<String>,
     /// Skip the heat stages 1 to 4 (features from the part's faces alone; `rims` only).
     #[arg(long)]
     pub skip_heat: bool,
-}
-
-/// `--method` values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// Rims of planar host faces (default).
-    Rims,
-    /// The paper's stage 5.
-    Paper,
 }
 
 /// Reads a region file: vertex indices separated by white space; `#` starts a comment.
@@ -154,33 +76,17 @@ impl RecognizeArgs {
     /// The pipeline's parameters from the flags.
     pub fn params(&self) -> Result<Params, CliError> {
         let mut p = Params::default();
-        p.eigenpairs = self.eigenpairs;
-        p.eigen_tol = self.eigen_tol;
-        p.t_min = self.t_min;
-        p.t_max = self.t_max;
-        p.t_step = self.t_step;
-        p.mu = self.mu;
-        p.similarity = self.similarity;
-        p.similarity_levels = self.levels.0.clone();
-        p.refine = match self.refine {
-            RefineArg::Auto => Refine::Auto,
-            RefineArg::Always => Refine::Always,
-            RefineArg::Never => Refine::Never,
-        };
-        p.edge_length = self.edge_length;
-        p.intrinsic_delaunay = !self.no_intrinsic_delaunay;
-        p.seed = self.seed;
-        p.method = match self.method {
-            MethodArg::Rims => shape_terra::pipeline::Method::Rims,
-            MethodArg::Paper => shape_terra::pipeline::Method::Paper,
-        };
-        p.skip_heat = self.skip_heat;
+        self.params.apply(&mut p)?;
+        if let Some(m) = &self.method {
+            p.set_text("method", m).map_err(|e| CliError::Params(e.0))?;
+        }
+        if self.skip_heat {
+            p.skip_heat = true;
+        }
         p.region = match &self.region {
             Some(f) => Some(read_region(f)?),
             None => None,
         };
-        p.check()
-            .map_err(|e| CliError::Params(e.to_string().replace("invalid parameter: ", "")))?;
         Ok(p)
     }
 }
@@ -210,27 +116,29 @@ const GREY: [u8; 3] = [170, 170, 170];
 /// Runs `recognize`.
 pub fn run(args: &RecognizeArgs, bars: &mut Bars) -> Result<(), CliError> {
     refuse_overwrite(&args.mesh, &args.json)?;
-    if let Some(c) = &args.colored {
-        refuse_overwrite(&args.mesh, c)?;
+    for out in [&args.colored, &args.heat].into_iter().flatten() {
+        refuse_overwrite(&args.mesh, out)?;
     }
     let params = args.params()?;
     let t = Instant::now();
     bars.set("read", 0.0);
     let mesh = read(&args.mesh)?;
     let read_ms = t.elapsed().as_millis() as u64;
-    let mut report = shape_terra::recognize(&mesh, &params, bars).map_err(|e| match e {
-        Error::Read(e) => CliError::Read(e),
-        Error::Mesh(source) => CliError::InvalidMesh {
-            path: args.mesh.clone(),
-            source,
-        },
-        Error::InvalidParams(m) => CliError::Params(m),
-        Error::Operator(e) => CliError::stage(&args.mesh, "laplacian", e),
-        other => CliError::stage(&args.mesh, "recognize", other),
-    })?;
+    let recognized = shape_terra::pipeline::recognize_with_signature(&mesh, &params, bars)
+        .map_err(|e| CliError::from_pipeline(&args.mesh, e))?;
     bars.finish();
+    let mut report = recognized.report;
     report.input.path = args.mesh.display().to_string();
     report.timings_ms.insert("read".into(), read_ms);
+    if let (Some(out), Some(signature)) = (&args.heat, &recognized.signature) {
+        crate::heat_cmd::write_heat_ply(
+            out,
+            &mesh,
+            &recognized.working,
+            signature,
+            crate::heat_cmd::QualityArg::Level,
+        )?;
+    }
     let body = report.to_json();
     write_output(&args.json, |w| writeln!(w, "{body}"))?;
     if let Some(out) = &args.colored {
@@ -252,7 +160,7 @@ pub fn run(args: &RecognizeArgs, bars: &mut Bars) -> Result<(), CliError> {
             Property::Uchar("blue", &rgb[2]),
             Property::Float("feature", &id),
         ];
-        write_output(out, |w| ply::write(w, &mesh, &props))?;
+        write_output(out, |w| write_ply(w, &mesh, &props))?;
     }
     Ok(())
 }

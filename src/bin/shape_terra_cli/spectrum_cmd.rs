@@ -1,9 +1,13 @@
-//! `shape-terra spectrum`: the smallest eigenvalues of the unit-area operator.
+//! `shape-terra spectrum`: the smallest eigenvalues of the unit-area operator, computed by the
+//! library's `heat_signature` as recognition computes them (same refinement, components,
+//! operator and solver parameters), or of the paper's plain operator on the mesh as given
+//! (`--paper-operator`).
 
 use crate::bars::Bars;
-use crate::common::{CliError, prepare, print_stdout, read, refuse_overwrite, write_output};
-use crate::numerics::{MassArg, operator_and_spectrum};
-use shape_terra::spectrum::SpectrumParams;
+use crate::common::{CliError, print_stdout, read, refuse_overwrite, write_output};
+use crate::params_args::ParamArgs;
+use shape_terra::Params;
+use shape_terra::pipeline::{ComponentSignature, Upto, heat_signature, working_mesh};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -12,84 +16,33 @@ use std::time::Instant;
 pub struct SpectrumArgs {
     /// The mesh (STL, PLY, OBJ, OFF or Nastran bulk data).
     pub mesh: PathBuf,
-    /// Number of smallest eigenpairs (a mesh with fewer vertices gets all of them).
-    #[arg(long, default_value_t = SpectrumParams::default().k)]
-    pub k: usize,
     /// Write the result as JSON to this file (`-` for standard output); without it the
-    /// eigenvalues are printed one a line.
+    /// eigenvalues are printed one a line (of each connected component in turn).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Vertex area used as the mass.
-    #[arg(long, value_enum, default_value_t = MassArg::MixedVoronoi)]
-    pub mass: MassArg,
-    /// Flip to the intrinsic Delaunay triangulation first (off: the paper's operator).
+    /// The paper's plain operator: cotangent weights on the mesh as given, no refinement and
+    /// no intrinsic Delaunay flips (what an analytic spectrum is compared against).
     #[arg(long)]
-    pub intrinsic_delaunay: bool,
-    /// Relative residual tolerance of each eigenpair.
-    #[arg(long, default_value_t = SpectrumParams::default().tol)]
-    pub tol: f64,
-    /// Seed of the solver's random start block.
-    #[arg(long, default_value_t = SpectrumParams::default().seed)]
-    pub seed: u64,
-    /// Threads (0: all cores).
-    #[arg(long, default_value_t = SpectrumParams::default().threads)]
-    pub threads: usize,
+    pub paper_operator: bool,
+    #[command(flatten)]
+    pub params: ParamArgs,
 }
 
-/// Runs `spectrum`.
-pub fn run(args: &SpectrumArgs, bars: &mut Bars) -> Result<(), CliError> {
-    if let Some(out) = &args.json {
-        refuse_overwrite(&args.mesh, out)?;
-    }
-    if args.k == 0 {
-        return Err(CliError::Params("--k must be at least 1".into()));
-    }
-    let t = Instant::now();
-    bars.set("read", 0.0);
-    let mesh = read(&args.mesh)?;
-    let prepared = prepare(&args.mesh, &mesh)?;
-    let read_ms = t.elapsed().as_millis() as u64;
-    let mut params = SpectrumParams::default();
-    params.k = args.k;
-    params.tol = args.tol;
-    params.seed = args.seed;
-    params.threads = args.threads;
-    let solved = operator_and_spectrum(
-        &args.mesh,
-        &prepared,
-        args.mass,
-        args.intrinsic_delaunay,
-        &params,
-        bars,
-    )?;
-    let s = &solved.spectrum;
-    if !solved.complete {
-        eprintln!(
-            "warning: {}: only {} of {} eigenpairs converged (worst relative residual {:.2e})",
-            args.mesh.display(),
-            s.converged,
-            s.values.len(),
-            s.info.max_residual
-        );
-    }
-    let Some(out) = &args.json else {
-        let text: String = s.values.iter().map(|v| format!("{v:.12e}\n")).collect();
-        return print_stdout(&text);
-    };
+/// The JSON of one component's spectrum.
+fn component_json(c: &ComponentSignature) -> serde_json::Value {
+    let s = &c.spectrum;
     let info = &s.info;
-    let op = &solved.operator.info;
-    let doc = serde_json::json!({
-        "path": args.mesh.display().to_string(),
+    let op = &c.operator.info;
+    serde_json::json!({
         "eigenvalues": s.values,
         "converged": s.converged,
-        "k": args.k,
-        "vertices": prepared.mesh.n_vertices(),
-        "input_vertices": mesh.n_vertices(),
-        "faces": prepared.mesh.n_faces(),
-        "area": solved.operator.area,
+        "k": c.asked,
+        "vertices": c.heat_mesh.n_vertices(),
+        "faces": c.heat_mesh.n_faces(),
+        "component_vertices": c.to_work.len(),
+        "refined": c.refined,
+        "area": c.operator.area,
         "seconds": info.seconds,
-        "mass": args.mass.name(),
-        "intrinsic_delaunay": args.intrinsic_delaunay,
         "flips": op.flips,
         "negative_weights": op.negative_weights,
         "residuals": s.residuals,
@@ -109,10 +62,73 @@ pub fn run(args: &SpectrumArgs, bars: &mut Bars) -> Result<(), CliError> {
             "solve_seconds": info.solve_seconds,
             "ortho_seconds": info.ortho_seconds,
         },
-        "timings_ms": {
-            "read": read_ms, "laplacian": solved.laplacian_ms, "eigen": solved.eigen_ms,
-        },
-    });
+    })
+}
+
+/// Runs `spectrum`.
+pub fn run(args: &SpectrumArgs, bars: &mut Bars) -> Result<(), CliError> {
+    if let Some(out) = &args.json {
+        refuse_overwrite(&args.mesh, out)?;
+    }
+    let mut params = Params::default();
+    if args.paper_operator {
+        params.refine.mode = shape_terra::params::Refine::Never;
+        params.operator.intrinsic_delaunay = false;
+    }
+    args.params.apply(&mut params)?;
+    let t = Instant::now();
+    bars.set("read", 0.0);
+    let mesh = read(&args.mesh)?;
+    let fail = |e| CliError::from_pipeline(&args.mesh, e);
+    let work = working_mesh(&mesh, None).map_err(fail)?;
+    let read_ms = t.elapsed().as_millis() as u64;
+    let signature = heat_signature(&work.mesh, &params, Upto::Spectrum, bars).map_err(fail)?;
+    bars.finish();
+    if signature.components.is_empty() {
+        return Err(CliError::stage(
+            &args.mesh,
+            "eigen",
+            "no connected component has 4 or more vertices",
+        ));
+    }
+    for c in signature.components.iter().filter(|c| !c.complete) {
+        eprintln!(
+            "warning: {}: only {} of {} eigenpairs converged (worst relative residual {:.2e})",
+            args.mesh.display(),
+            c.spectrum.converged,
+            c.asked,
+            c.spectrum.info.max_residual
+        );
+    }
+    let Some(out) = &args.json else {
+        let text: String = signature
+            .components
+            .iter()
+            .flat_map(|c| c.spectrum.values.iter().map(|v| format!("{v:.12e}\n")))
+            .collect();
+        return print_stdout(&text);
+    };
+    // The top level describes the largest component (the whole mesh, usually); every
+    // component is listed under `components`.
+    let largest = signature
+        .components
+        .iter()
+        .max_by_key(|c| c.to_work.len())
+        .expect("at least one component");
+    let mut doc = component_json(largest);
+    let components: Vec<serde_json::Value> =
+        signature.components.iter().map(component_json).collect();
+    let m = doc.as_object_mut().expect("an object");
+    m.insert("path".into(), args.mesh.display().to_string().into());
+    m.insert("input_vertices".into(), mesh.n_vertices().into());
+    m.insert("params".into(), serde_json::Value::Object(params.to_json()));
+    m.insert("components".into(), components.into());
+    let mut timings = serde_json::Map::new();
+    timings.insert("read".into(), read_ms.into());
+    for (k, v) in &signature.timings_ms {
+        timings.insert(k.clone(), (*v).into());
+    }
+    m.insert("timings_ms".into(), timings.into());
     let body = serde_json::to_string_pretty(&doc).unwrap_or_default();
     write_output(out, |w| writeln!(w, "{body}"))
 }

@@ -159,7 +159,7 @@ class CoreTest(unittest.TestCase):
         group = core.recognize(mesh)
         truth = util.load_truth("block_top/boss_circle.raw.truth.json")
         report = self.check_group(group, mesh, truth["mesh_info"]["vertices"], truth["mesh_info"]["triangles"])
-        self.assertEqual(report["params"]["eigenpairs"], binding.DEFAULTS["eigenpairs"])
+        self.assertEqual(report["params"]["eigenpairs"], core.load_library().defaults()["eigenpairs"])
 
     def test_the_scripting_entry_is_the_package_function(self):
         import freecad.shape_terra as st

@@ -3,7 +3,7 @@
 //! quality), `red`/`green`/`blue` the vertex colour, any other scalar a custom per-vertex
 //! attribute.
 
-use shape_terra::Mesh;
+use crate::mesh::Mesh;
 use std::io::{self, Write};
 
 /// One extra per-vertex property, a value per vertex of the mesh.
