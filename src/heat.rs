@@ -183,7 +183,7 @@ fn check(
         return Err(HeatError::NoEigenpairs);
     }
     let ok = params.t_min > 0.0 && params.t_step > 0.0 && params.t_max >= params.t_min;
-    if !ok || !(params.t_min.is_finite() && params.t_max.is_finite()) {
+    if !(ok && params.t_min.is_finite() && params.t_max.is_finite()) {
         return Err(HeatError::BadTimes {
             t_min: params.t_min,
             t_max: params.t_max,

@@ -144,9 +144,9 @@ impl Params {
             return bad(format!("eigen_shift must be negative (got {})", sp.shift));
         }
         let h = &self.heat;
-        if !(h.t_min > 0.0 && h.t_step > 0.0 && h.t_max > h.t_min)
-            || !(h.t_min.is_finite() && h.t_max.is_finite() && h.t_step.is_finite())
-        {
+        let ordered = h.t_min > 0.0 && h.t_step > 0.0 && h.t_max > h.t_min;
+        let finite = h.t_min.is_finite() && h.t_max.is_finite() && h.t_step.is_finite();
+        if !(ordered && finite) {
             return bad(format!(
                 "time range must satisfy 0 < t_min < t_max with t_step > 0 (got t_min {}, t_max {}, t_step {})",
                 h.t_min, h.t_max, h.t_step

@@ -306,7 +306,7 @@ fn the_abi_gives_the_report_of_recognize_file_and_from_arrays_the_same() {
 #[test]
 fn failures_map_to_their_status_with_a_message() {
     unsafe {
-        let mut m = 1 as *mut st_mesh;
+        let mut m: *mut st_mesh = ptr::dangling_mut();
         let missing = CString::new("/nonexistent/dir/part.stl").unwrap();
         assert_eq!(st_mesh_read(missing.as_ptr(), &mut m), st_status::ST_ERR_IO);
         assert!(m.is_null());
@@ -487,7 +487,7 @@ fn cancelling_at_any_progress_call_stops_the_run() {
                 after_cancel: false,
                 stages: vec![],
             };
-            let mut r = 1 as *mut st_report;
+            let mut r: *mut st_report = ptr::dangling_mut();
             let s = st_recognize(m, p, Some(count), (&mut c as *mut Counter).cast(), &mut r);
             assert_eq!(
                 s,

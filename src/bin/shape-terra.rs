@@ -6,8 +6,6 @@
 //! names the file and, where it applies, the line or byte), 2 for a command-line misuse
 //! (clap's message), 101 for an internal error (a bug: a one-line message, never a backtrace).
 
-#[path = "shape_terra_cli/bars.rs"]
-mod bars;
 #[path = "shape_terra_cli/common.rs"]
 mod common;
 #[path = "shape_terra_cli/heat_cmd.rs"]
@@ -16,6 +14,8 @@ mod heat_cmd;
 mod info;
 #[path = "shape_terra_cli/params_args.rs"]
 mod params_args;
+#[path = "shape_terra_cli/progress_bars.rs"]
+mod progress_bars;
 #[path = "shape_terra_cli/recognize_cmd.rs"]
 mod recognize_cmd;
 #[path = "shape_terra_cli/spectrum_cmd.rs"]
@@ -74,7 +74,7 @@ fn main() -> ExitCode {
     }));
     let cli = Cli::parse();
     let _ = common::WELD.set(cli.weld);
-    let mut progress = bars::Bars::new(cli.quiet);
+    let mut progress = progress_bars::Bars::new(cli.quiet);
     let result = match &cli.command {
         Command::Info(a) => info::run(a),
         Command::Spectrum(a) => spectrum_cmd::run(a, &mut progress),

@@ -129,6 +129,11 @@ fn next_border(patches: &Patches, h: u32) -> Option<u32> {
 /// Finds every rim-bounded feature of `mesh`. `part_area` is the area of the whole part (of
 /// which `mesh` may be a region of interest), against which
 /// [`FeatureParams::max_area_fraction`] is measured.
+///
+/// For each inner loop of a planar face: flood the region beyond it ([`flood_beyond`]), tell
+/// its side of the host plane ([`side_of_host`]), find a through hole's far rim
+/// ([`through_partner`]), measure the height and the profile, and weigh the rim's turn
+/// ([`rim_agreement`]).
 pub fn find(
     mesh: &Mesh,
     patches: &Patches,
@@ -136,128 +141,28 @@ pub fn find(
     part_area: f64,
 ) -> Vec<RimFeature> {
     let loops = inner_loops(mesh, patches);
-    let total_area = part_area;
-    // Every rim halfedge, and its twin, blocks the floods; remember whose loop it is.
-    let mut rim_of: BTreeMap<u32, usize> = BTreeMap::new();
-    for (i, l) in loops.iter().enumerate() {
-        for &h in &l.halfedges {
-            rim_of.insert(h, i);
-            let t = patches.halfedges.twin[h as usize];
-            if t != NO_TWIN {
-                rim_of.insert(t, i);
-            }
-        }
-    }
+    let rim_of = rim_halfedges(patches, &loops);
+    let max_area = params.max_area_fraction * part_area;
     let mut seen: BTreeSet<Vec<u32>> = BTreeSet::new();
     let mut found: Vec<RimFeature> = Vec::new();
     for (li, l) in loops.iter().enumerate() {
-        let host = &patches.patches[l.patch as usize];
-        let n = host.normal;
-        // Flood from the triangles across the rim.
-        let mut in_region = BTreeSet::new();
-        let mut stack = Vec::new();
-        let mut open = false;
-        for &h in &l.halfedges {
-            let t = patches.halfedges.twin[h as usize];
-            if t == NO_TWIN {
-                open = true;
-                continue;
-            }
-            if in_region.insert(t / 3) {
-                stack.push(t / 3);
-            }
-        }
-        if open {
+        let n = patches.patches[l.patch as usize].normal;
+        let Some(region) = flood_beyond(mesh, patches, &loops, li, &rim_of, max_area) else {
             continue;
-        }
-        let mut touched: BTreeSet<usize> = BTreeSet::new();
-        let mut area = 0.0;
-        let mut leaked = false;
-        while let Some(f) = stack.pop() {
-            area += mesh.face_area(f as usize);
-            if area > params.max_area_fraction * total_area {
-                leaked = true;
-                break;
-            }
-            for k in 0..3 {
-                let h = 3 * f + k;
-                if let Some(&other) = rim_of.get(&h) {
-                    // Blocked by another rim. Seen from beyond that rim (not from its own
-                    // face), the region ends there: a through hole's far end.
-                    if other != li && patches.of_triangle[f as usize] != loops[other].patch {
-                        touched.insert(other);
-                    }
-                    continue;
-                }
-                let t = patches.halfedges.twin[h as usize];
-                if t == NO_TWIN {
-                    continue;
-                }
-                let g = t / 3;
-                if patches.of_triangle[g as usize] == l.patch {
-                    continue;
-                }
-                if in_region.insert(g) {
-                    stack.push(g);
-                }
-            }
-        }
-        if leaked || in_region.is_empty() {
-            continue;
-        }
-        let triangles: Vec<u32> = in_region.into_iter().collect();
-        // Rim geometry: its vertices lie in the host plane.
+        };
+        // Rim geometry: its vertices lie in the host plane, at offset d0 along n.
         let rim_pts: Vec<[f64; 3]> = l
             .halfedges
             .iter()
             .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
             .collect();
         let d0 = rim_pts.iter().map(|&p| dot(n, p)).sum::<f64>() / rim_pts.len() as f64;
-        let mut verts = BTreeSet::new();
-        for &f in &triangles {
-            for &v in &mesh.triangles[f as usize] {
-                verts.insert(v);
-            }
-        }
-        let vertices: Vec<u32> = verts.into_iter().collect();
-        // Rising or sinking: mean signed offset of the region's vertices from the host plane.
-        let offsets: Vec<f64> = vertices
-            .iter()
-            .map(|&v| dot(n, mesh.positions[v as usize]) - d0)
-            .collect();
-        let mean_off = offsets.iter().sum::<f64>() / offsets.len() as f64;
-        let kind = if mean_off > 0.0 {
-            FeatureKind::Protrusion
-        } else {
-            FeatureKind::Pocket
+        let vertices = vertices_of(mesh, &region.triangles);
+        let (kind, offsets) = side_of_host(mesh, &vertices, n, d0);
+        let through_host = match kind {
+            FeatureKind::Pocket => through_partner(patches, &loops, &region.touched, n),
+            _ => None,
         };
-        // Agreement of the rim's turn: concave (neighbour rises) for a protrusion.
-        let (mut agree, mut length) = (0.0, 0.0);
-        for &h in &l.halfedges {
-            let (a, b) = endpoints(mesh, h);
-            let t = patches.halfedges.twin[h as usize];
-            let o = mesh.positions[opposite(mesh, t) as usize];
-            let rise = dot(
-                patches.normals[(h / 3) as usize],
-                sub(o, mesh.positions[a as usize]),
-            );
-            let len = norm(sub(mesh.positions[b as usize], mesh.positions[a as usize]));
-            length += len;
-            if (rise > 0.0) == (kind == FeatureKind::Protrusion) {
-                agree += len;
-            }
-        }
-        // Through: the region also ends on a rim of a face whose normal opposes the host's.
-        let mut through_host = None;
-        if kind == FeatureKind::Pocket {
-            for &o in &touched {
-                let q = &patches.patches[loops[o].patch as usize];
-                if dot(q.normal, n) < -0.97 {
-                    through_host = Some(o);
-                    break;
-                }
-            }
-        }
         let height = match through_host {
             Some(o) => {
                 let qp: Vec<f64> = loops[o]
@@ -267,48 +172,193 @@ pub fn find(
                     .collect();
                 (d0 - qp.iter().sum::<f64>() / qp.len() as f64).abs()
             }
-            None => cap_height(mesh, patches, &triangles, n, d0, kind, &offsets),
+            None => cap_height(mesh, patches, &region.triangles, n, d0, kind, &offsets),
         };
         // Through holes are found from both ends: keep the end whose host normal is
-        // canonical (first significant component positive), so the result does not depend on
-        // the mesh's numbering.
+        // canonical, so the result does not depend on the mesh's numbering.
         if through_host.is_some() && !canonical(n) {
             continue;
         }
-        if !seen.insert(triangles.clone()) {
+        if !seen.insert(region.triangles.clone()) {
             continue;
         }
-        let (u, v) = plane_basis(n);
-        let pts2: Vec<[f64; 2]> = rim_pts.iter().map(|&p| [dot(p, u), dot(p, v)]).collect();
-        let prof = profile::classify(&pts2);
-        let base_point = {
-            let c = prof.centroid;
-            let mut p = scale(n, d0);
-            for k in 0..3 {
-                p[k] += c[0] * u[k] + c[1] * v[k];
-            }
-            p
-        };
+        let (profile, base_point) = rim_profile(&rim_pts, n, d0);
         found.push(RimFeature {
             kind,
             through: through_host.is_some(),
             direction: n,
             height,
             base_point,
-            profile: prof,
+            profile,
             outline: rim_pts,
             vertices,
-            triangles,
-            rim_agreement: if length > 0.0 { agree / length } else { 0.0 },
+            triangles: region.triangles,
+            rim_agreement: rim_agreement(mesh, patches, l, kind),
         });
     }
     found
 }
 
+/// Every rim halfedge and its twin, with the index of its loop: the floods stop there.
+fn rim_halfedges(patches: &Patches, loops: &[Loop]) -> BTreeMap<u32, usize> {
+    let mut rim_of = BTreeMap::new();
+    for (i, l) in loops.iter().enumerate() {
+        for &h in &l.halfedges {
+            rim_of.insert(h, i);
+            let t = patches.halfedges.twin[h as usize];
+            if t != NO_TWIN {
+                rim_of.insert(t, i);
+            }
+        }
+    }
+    rim_of
+}
+
+/// The triangles beyond a rim, and the other rims that bound them.
+struct Region {
+    /// Triangles reached from the rim without entering the host face or crossing a rim,
+    /// ascending.
+    triangles: Vec<u32>,
+    /// Loops (indices) whose rim the region ends on, seen from beyond them (not from their
+    /// own face): a through hole's far end.
+    touched: BTreeSet<usize>,
+}
+
+/// Floods from the triangles across loop `li` without entering its host face or crossing any
+/// rim. `None` when the rim is open (a mesh border), the region is empty, or it grows past
+/// `max_area` (the loop outlines a step, not a feature).
+fn flood_beyond(
+    mesh: &Mesh,
+    patches: &Patches,
+    loops: &[Loop],
+    li: usize,
+    rim_of: &BTreeMap<u32, usize>,
+    max_area: f64,
+) -> Option<Region> {
+    let l = &loops[li];
+    let mut in_region = BTreeSet::new();
+    let mut stack = Vec::new();
+    for &h in &l.halfedges {
+        let t = patches.halfedges.twin[h as usize];
+        if t == NO_TWIN {
+            return None;
+        }
+        if in_region.insert(t / 3) {
+            stack.push(t / 3);
+        }
+    }
+    let mut touched = BTreeSet::new();
+    let mut area = 0.0;
+    while let Some(f) = stack.pop() {
+        area += mesh.face_area(f as usize);
+        if area > max_area {
+            return None;
+        }
+        for k in 0..3 {
+            let h = 3 * f + k;
+            if let Some(&other) = rim_of.get(&h) {
+                if other != li && patches.of_triangle[f as usize] != loops[other].patch {
+                    touched.insert(other);
+                }
+                continue;
+            }
+            let t = patches.halfedges.twin[h as usize];
+            if t == NO_TWIN {
+                continue;
+            }
+            let g = t / 3;
+            if patches.of_triangle[g as usize] != l.patch && in_region.insert(g) {
+                stack.push(g);
+            }
+        }
+    }
+    if in_region.is_empty() {
+        return None;
+    }
+    Some(Region {
+        triangles: in_region.into_iter().collect(),
+        touched,
+    })
+}
+
+/// The vertices of `triangles`, ascending.
+fn vertices_of(mesh: &Mesh, triangles: &[u32]) -> Vec<u32> {
+    let mut verts = BTreeSet::new();
+    for &f in triangles {
+        verts.extend(mesh.triangles[f as usize]);
+    }
+    verts.into_iter().collect()
+}
+
+/// Whether the region rises above the host plane (`n`, offset `d0`) or sinks below it, by the
+/// mean signed offset of its vertices; with each vertex's offset.
+fn side_of_host(mesh: &Mesh, vertices: &[u32], n: [f64; 3], d0: f64) -> (FeatureKind, Vec<f64>) {
+    let offsets: Vec<f64> = vertices
+        .iter()
+        .map(|&v| dot(n, mesh.positions[v as usize]) - d0)
+        .collect();
+    let mean_off = offsets.iter().sum::<f64>() / offsets.len() as f64;
+    let kind = if mean_off > 0.0 {
+        FeatureKind::Protrusion
+    } else {
+        FeatureKind::Pocket
+    };
+    (kind, offsets)
+}
+
+/// A pocket is through when its region also ends on the rim of a face whose normal opposes
+/// the host's (within about 14 degrees): that loop's index.
+fn through_partner(
+    patches: &Patches,
+    loops: &[Loop],
+    touched: &BTreeSet<usize>,
+    n: [f64; 3],
+) -> Option<usize> {
+    touched
+        .iter()
+        .copied()
+        .find(|&o| dot(patches.patches[loops[o].patch as usize].normal, n) < -0.97)
+}
+
+/// Fraction of the rim's length whose turn agrees with `kind`: concave (the surface beyond
+/// rises off the host) for a protrusion, convex for a pocket.
+fn rim_agreement(mesh: &Mesh, patches: &Patches, l: &Loop, kind: FeatureKind) -> f64 {
+    let (mut agree, mut length) = (0.0, 0.0);
+    for &h in &l.halfedges {
+        let (a, b) = endpoints(mesh, h);
+        let t = patches.halfedges.twin[h as usize];
+        let o = mesh.positions[opposite(mesh, t) as usize];
+        let rise = dot(
+            patches.normals[(h / 3) as usize],
+            sub(o, mesh.positions[a as usize]),
+        );
+        let len = norm(sub(mesh.positions[b as usize], mesh.positions[a as usize]));
+        length += len;
+        if (rise > 0.0) == (kind == FeatureKind::Protrusion) {
+            agree += len;
+        }
+    }
+    if length > 0.0 { agree / length } else { 0.0 }
+}
+
+/// The rim polygon in the host plane, classified, and the point where its centroid meets the
+/// plane.
+fn rim_profile(rim_pts: &[[f64; 3]], n: [f64; 3], d0: f64) -> (Profile, [f64; 3]) {
+    let (u, v) = plane_basis(n);
+    let pts2: Vec<[f64; 2]> = rim_pts.iter().map(|&p| [dot(p, u), dot(p, v)]).collect();
+    let prof = profile::classify(&pts2);
+    let c = prof.centroid;
+    let mut base_point = scale(n, d0);
+    for k in 0..3 {
+        base_point[k] += c[0] * u[k] + c[1] * v[k];
+    }
+    (prof, base_point)
+}
+
 /// Whether `n` points to the positive side of a fixed generic direction: of two opposite
 /// normals exactly one is canonical (unless `n` is orthogonal to that direction, which no
-/// axis-aligned or 45-degree face is). Earlier, "first component above 1e-6 positive" failed
-/// on float32 meshes, whose face normals carry components of 1e-6 of either sign.
+/// axis-aligned or 45-degree face is). A rule such as "first component above 1e-6 positive"
+/// fails on float32 meshes, whose face normals carry components of 1e-6 of either sign.
 pub fn canonical(n: [f64; 3]) -> bool {
     dot(n, [0.5773, 0.5774, 0.5775]) > 0.0
 }
@@ -369,12 +419,13 @@ mod tests {
 
     #[test]
     fn exactly_one_of_two_opposite_normals_is_canonical() {
+        use std::f64::consts::FRAC_1_SQRT_2;
         for n in [
             [-2e-6, 3e-7, 1.0],
             [2e-6, -3e-7, 1.0],
             [0.0, 0.0, 1.0],
-            [0.70710678, 0.70710678, 0.0],
-            [0.70710678, -0.70710678, 0.0],
+            [FRAC_1_SQRT_2, FRAC_1_SQRT_2, 0.0],
+            [FRAC_1_SQRT_2, -FRAC_1_SQRT_2, 0.0],
             [0.3, -0.4, 0.866],
         ] {
             let m = [-n[0], -n[1], -n[2]];

@@ -2,9 +2,9 @@
 //! The retention is the library's `heat_signature`, the one `recognize` uses: same refinement,
 //! components, operator, spectrum and parameters, so the PLY shows what recognition saw.
 
-use crate::bars::Bars;
 use crate::common::{CliError, is_stdout, read, refuse_overwrite, write_output};
 use crate::params_args::ParamArgs;
+use crate::progress_bars::Bars;
 use shape_terra::Mesh;
 use shape_terra::Params;
 use shape_terra::heat::{Record, write_npy_header};

@@ -1,8 +1,8 @@
 //! `shape-terra recognize`: the whole method, writing the report (report-v1).
 
-use crate::bars::Bars;
 use crate::common::{CliError, read, refuse_overwrite, write_output};
 use crate::params_args::ParamArgs;
+use crate::progress_bars::Bars;
 use shape_terra::Params;
 use shape_terra::io::{PlyProperty as Property, write_ply};
 use std::path::{Path, PathBuf};

@@ -3,9 +3,9 @@
 //! operator and solver parameters), or of the paper's plain operator on the mesh as given
 //! (`--paper-operator`).
 
-use crate::bars::Bars;
 use crate::common::{CliError, print_stdout, read, refuse_overwrite, write_output};
 use crate::params_args::ParamArgs;
+use crate::progress_bars::Bars;
 use shape_terra::Params;
 use shape_terra::pipeline::{ComponentSignature, Upto, heat_signature, working_mesh};
 use std::path::PathBuf;
