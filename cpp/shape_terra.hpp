@@ -24,6 +24,7 @@
 #include <exception>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -176,6 +177,19 @@ struct feature {
     double area = 0;
     double confidence = 0;
     std::vector<std::uint32_t> vertices;
+    /// The host's shape ("plane", "cylinder", ...; empty when the method reports none).
+    std::string host_shape;
+    /// The id of the feature this one lies in or on, or -1.
+    std::int64_t parent = -1;
+    /// Wall taper in degrees, when the report gives it.
+    std::optional<double> draft_deg;
+    /// One edge treatment (fillet or chamfer) of the feature.
+    struct blend {
+        st_blend_edge edge;
+        st_blend_kind kind;
+        double size;
+    };
+    std::vector<blend> blends;
 };
 
 /// A recognition's report.
@@ -203,7 +217,32 @@ public:
         std::size_t n = 0;
         detail::check(st_report_feature_vertices(r, i, &v, &n));
         f.vertices.assign(v, v + n);
+        f.host_shape = st_report_feature_host_shape(r, i);
+        detail::check(st_report_feature_parent(r, i, &f.parent));
+        double draft = 0;
+        bool known = false;
+        detail::check(st_report_feature_draft(r, i, &draft, &known));
+        if (known) {
+            f.draft_deg = draft;
+        }
+        std::size_t nb = 0;
+        detail::check(st_report_feature_blend_count(r, i, &nb));
+        for (std::size_t k = 0; k < nb; ++k) {
+            feature::blend b{};
+            detail::check(st_report_feature_blend(r, i, k, &b.edge, &b.kind, &b.size));
+            f.blends.push_back(b);
+        }
         return f;
+    }
+    /// What the tool assumed or repaired, one sentence each.
+    std::vector<std::string> warnings() const {
+        std::size_t n = 0;
+        detail::check(st_report_warning_count(p_.get(), &n));
+        std::vector<std::string> out;
+        for (std::size_t k = 0; k < n; ++k) {
+            out.emplace_back(st_report_warning(p_.get(), k));
+        }
+        return out;
     }
     /// Per input vertex: its feature id, or -1.
     std::vector<std::int32_t> labels() const {

@@ -101,6 +101,42 @@ typedef enum {
 } st_feature_kind;
 
 /**
+ * Which edge of a feature a blend treats (report-v1 `blends[].edge`).
+ */
+typedef enum {
+  /**
+   * Where a protrusion meets its host.
+   */
+  ST_BLEND_BASE = 0,
+  /**
+   * A protrusion's tip edge.
+   */
+  ST_BLEND_TOP = 1,
+  /**
+   * Where a pocket meets its host.
+   */
+  ST_BLEND_RIM = 2,
+  /**
+   * A pocket's floor edge.
+   */
+  ST_BLEND_FLOOR = 3,
+} st_blend_edge;
+
+/**
+ * Fillet or chamfer (report-v1 `blends[].kind`).
+ */
+typedef enum {
+  /**
+   * A rounded edge; its size is the radius.
+   */
+  ST_BLEND_FILLET = 0,
+  /**
+   * A bevelled edge; its size is the leg.
+   */
+  ST_BLEND_CHAMFER = 1,
+} st_blend_kind;
+
+/**
  * When to refine the mesh before the heat stage.
  */
 typedef enum {
@@ -591,6 +627,78 @@ st_status st_report_feature_vertices(const st_report *report,
                                      size_t i,
                                      const uint32_t **vertices,
                                      size_t *n);
+
+/**
+ * Number of warnings of the report (what the tool assumed or repaired: a refined copy used for
+ * the heat stages, eigenpairs that did not converge, ...).
+ *
+ * # Safety
+ * `report` is NULL or a live report; `n` is NULL or writable.
+ */
+st_status st_report_warning_count(const st_report *report, size_t *n);
+
+/**
+ * Warning `k` (below [`st_report_warning_count`]) as text owned by the report; NULL when `k`
+ * is out of range.
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_warning(const st_report *report, size_t k);
+
+/**
+ * Shape of feature `i`'s host ("plane", "cylinder", "cone", "sphere", "torus", "other"), or
+ * "" when the method reports no host (the paper's); owned by the report, NULL when `i` is out
+ * of range.
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_feature_host_shape(const st_report *report, size_t i);
+
+/**
+ * The id of the feature that feature `i` lies in or on (a counterbore for the hole in its
+ * floor), or -1 when it has none.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `parent` is NULL or writable.
+ */
+st_status st_report_feature_parent(const st_report *report, size_t i, int64_t *parent);
+
+/**
+ * Wall taper of feature `i` in degrees (positive when it narrows toward its tip or floor).
+ * `*known` is set false, and `*draft_deg` to 0, when the report gives none.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `draft_deg` and `known` are NULL or writable.
+ */
+st_status st_report_feature_draft(const st_report *report,
+                                  size_t i,
+                                  double *draft_deg,
+                                  bool *known);
+
+/**
+ * Number of blends (fillets, chamfers) reported on feature `i` (0 also when none were looked
+ * for).
+ *
+ * # Safety
+ * `report` is NULL or a live report; `n` is NULL or writable.
+ */
+st_status st_report_feature_blend_count(const st_report *report, size_t i, size_t *n);
+
+/**
+ * Blend `k` of feature `i`: its edge, kind and size (fillet radius or chamfer leg, in mesh
+ * units).
+ *
+ * # Safety
+ * `report` is NULL or a live report; `edge`, `kind` and `size` are NULL or writable.
+ */
+st_status st_report_feature_blend(const st_report *report,
+                                  size_t i,
+                                  size_t k,
+                                  st_blend_edge *edge,
+                                  st_blend_kind *kind,
+                                  double *size);
 
 #ifdef __cplusplus
 }  // extern "C"

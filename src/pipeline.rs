@@ -257,6 +257,24 @@ pub fn recognize_with_signature(
         .collect::<std::collections::BTreeSet<u32>>()
         .into_iter()
         .collect();
+    let mut warnings = Vec::new();
+    if let Some(sig) = &signature {
+        for c in sig.components.iter().filter(|c| c.refined) {
+            warnings.push(format!(
+                "the heat stages ran on a refined copy of a part ({} vertices for its {}): \
+                 each vertex takes the retention of the refined vertex standing for it",
+                c.heat_mesh.n_vertices(),
+                c.to_work.len()
+            ));
+        }
+        for c in sig.components.iter().filter(|c| !c.complete) {
+            warnings.push(format!(
+                "only {} of {} eigenpairs converged on a part; its heat kernel uses those",
+                c.spectrum.values.len(),
+                c.asked
+            ));
+        }
+    }
     let report = Report {
         schema: SCHEMA.to_string(),
         input: InputInfo {
@@ -269,6 +287,7 @@ pub fn recognize_with_signature(
         features,
         leftover,
         timings_ms: timer.timings,
+        warnings,
     };
     Ok(Recognized {
         report,
@@ -317,11 +336,21 @@ fn to_report_feature(
         // The rim's agreement with the kind, weighed down by a quarter when the heat
         // islands do not cover the feature.
         confidence: f.rim_agreement * heat_support.map_or(1.0, |s| 0.75 + 0.25 * s),
+        host: Some(crate::report::Host {
+            shape: "plane".into(),
+            axis: None,
+            radius: None,
+        }),
+        draft_deg: None,
+        blends: None,
+        // An index into the rim features for now; `sort_features` makes it an id.
+        parent: f.parent,
     }
 }
 
 /// Orders features independently of the mesh's numbering (by kind, then base point rounded to
-/// 1e-6 of the coordinates' scale) and numbers them.
+/// 1e-6 of the coordinates' scale) and numbers them; `parent`, an index into the list as
+/// given, becomes the parent's id.
 fn sort_features(features: &mut [Feature]) {
     let key = |f: &Feature| {
         let r = |x: f64| (x * 1e6).round() as i64;
@@ -333,9 +362,17 @@ fn sort_features(features: &mut [Feature]) {
             r(f.height),
         )
     };
-    features.sort_by(|a, b| key(a).cmp(&key(b)));
     for (i, f) in features.iter_mut().enumerate() {
         f.id = i;
+    }
+    features.sort_by(|a, b| key(a).cmp(&key(b)));
+    let mut new_id = vec![0; features.len()];
+    for (i, f) in features.iter().enumerate() {
+        new_id[f.id] = i;
+    }
+    for (i, f) in features.iter_mut().enumerate() {
+        f.id = i;
+        f.parent = f.parent.map(|p| new_id[p]);
     }
 }
 

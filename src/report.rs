@@ -22,6 +22,10 @@ pub struct Report {
     pub leftover: Vec<u32>,
     /// Wall time of each stage, in milliseconds.
     pub timings_ms: BTreeMap<String, u64>,
+    /// What the tool assumed or repaired that a user should know, one sentence each (empty
+    /// when nothing). Optional in report-v1: a report without it reads as empty.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// What was analysed.
@@ -81,6 +85,69 @@ pub struct Feature {
     pub vertices: Vec<u32>,
     /// How sure the recognizer is, in [0, 1].
     pub confidence: f64,
+    /// The surface the feature stands on or is cut into (report-v1 optional field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub host: Option<Host>,
+    /// Wall taper in degrees, positive when the feature narrows toward its tip (protrusion)
+    /// or floor (pocket); 0 for straight walls (report-v1 optional field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub draft_deg: Option<f64>,
+    /// Edge treatments that belong to the feature (report-v1 optional field); `None` when not
+    /// looked for, empty when looked for and none found.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blends: Option<Vec<Blend>>,
+    /// Id of the feature this one lies inside or on (a counterbore's hole, a boss on a pocket
+    /// floor). Absent or null: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<usize>,
+}
+
+/// The surface a feature stands on or is cut into.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Host {
+    /// `"plane"`, `"cylinder"`, `"cone"`, `"sphere"`, `"torus"` or `"other"`.
+    pub shape: String,
+    /// The host's axis (unit), where its shape has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// The host's radius, in mesh units, where its shape has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+}
+
+/// Which edge of a feature a blend rounds or bevels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BlendEdge {
+    /// Where a protrusion meets its host.
+    Base,
+    /// A protrusion's tip edge.
+    Top,
+    /// Where a pocket meets its host.
+    Rim,
+    /// A pocket's floor edge.
+    Floor,
+}
+
+/// Fillet or chamfer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BlendKind {
+    /// A rounded edge of constant radius.
+    Fillet,
+    /// A bevelled edge: a narrow planar (or conical) band.
+    Chamfer,
+}
+
+/// An edge treatment of a feature.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Blend {
+    /// The edge.
+    pub edge: BlendEdge,
+    /// Fillet or chamfer.
+    pub kind: BlendKind,
+    /// Fillet radius or chamfer leg, in the report's units.
+    pub size: f64,
 }
 
 /// A feature's profile.
@@ -131,8 +198,12 @@ mod tests {
         let r: Report = serde_json::from_str(text).unwrap();
         assert_eq!(r.features[0].kind, FeatureKind::Protrusion);
         assert_eq!(r.features[0].cross_section.dimensions["radius"], 8.0);
-        let back: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
+        let mut back: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
         let orig: serde_json::Value = serde_json::from_str(text).unwrap();
+        // The optional `warnings` list is always written, empty when there is none; the other
+        // optional fields only when known.
+        assert_eq!(back["warnings"], serde_json::json!([]));
+        back.as_object_mut().unwrap().remove("warnings");
         assert_eq!(back, orig);
     }
 }

@@ -219,6 +219,47 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                     st_status::ST_OK
                 );
                 assert_eq!(std::slice::from_raw_parts(v, count), &f.vertices[..]);
+                // The optional fields of report-v1.
+                let host = CStr::from_ptr(st_report_feature_host_shape(r, i));
+                assert_eq!(
+                    host.to_str().unwrap(),
+                    f.host.as_ref().map_or("", |h| h.shape.as_str())
+                );
+                let mut parent = i64::MIN;
+                assert_eq!(
+                    st_report_feature_parent(r, i, &mut parent),
+                    st_status::ST_OK
+                );
+                assert_eq!(parent, f.parent.map_or(-1, |p| p as i64));
+                let mut known = false;
+                assert_eq!(
+                    st_report_feature_draft(r, i, &mut x, &mut known),
+                    st_status::ST_OK
+                );
+                assert_eq!(known.then_some(x), f.draft_deg);
+                let blends = f.blends.clone().unwrap_or_default();
+                assert_eq!(
+                    st_report_feature_blend_count(r, i, &mut count),
+                    st_status::ST_OK
+                );
+                assert_eq!(count, blends.len());
+                for (k, b) in blends.iter().enumerate() {
+                    let (mut e, mut kd) =
+                        (st_blend_edge::ST_BLEND_BASE, st_blend_kind::ST_BLEND_FILLET);
+                    assert_eq!(
+                        st_report_feature_blend(r, i, k, &mut e, &mut kd, &mut x),
+                        st_status::ST_OK
+                    );
+                    assert_eq!(x, b.size);
+                    assert_eq!(
+                        format!("{e:?}").to_lowercase(),
+                        format!("st_blend_{:?}", b.edge).to_lowercase()
+                    );
+                    assert_eq!(
+                        format!("{kd:?}").to_lowercase(),
+                        format!("st_blend_{:?}", b.kind).to_lowercase()
+                    );
+                }
                 for &v in &f.vertices {
                     if expected[v as usize] < 0 {
                         expected[v as usize] = i as i32;
@@ -226,6 +267,13 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                 }
             }
             assert_eq!(labels, &expected[..], "{}", path.display());
+            let mut nw = usize::MAX;
+            assert_eq!(st_report_warning_count(r, &mut nw), st_status::ST_OK);
+            assert_eq!(nw, report.warnings.len());
+            for (k, w) in report.warnings.iter().enumerate() {
+                assert_eq!(CStr::from_ptr(st_report_warning(r, k)).to_str().unwrap(), w);
+            }
+            assert!(st_report_warning(r, nw).is_null());
             // Leftover vertices lie on no feature.
             assert!(report.leftover.iter().all(|&v| labels[v as usize] < 0));
             // One past the end is refused.

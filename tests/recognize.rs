@@ -36,6 +36,8 @@ fn assert_matches(report: &Report, t: &serde_json::Value, name: &str) -> usize {
     let mut profiles = 0;
     let feats = t["features"].as_array().unwrap();
     assert_eq!(report.features.len(), feats.len(), "{name}: feature count");
+    // The report feature matched to each true one, for the parents.
+    let mut matched = Vec::new();
     for tf in feats {
         let tv: BTreeSet<u32> = tf["vertices"]
             .as_array()
@@ -54,6 +56,7 @@ fn assert_matches(report: &Report, t: &serde_json::Value, name: &str) -> usize {
             .unwrap();
         let j = iou(&best.vertices.iter().copied().collect(), &tv);
         assert!(j >= MIN_IOU, "{name}: IoU {j}");
+        matched.push(best.id);
         assert_eq!(best.kind.as_str(), tf["kind"].as_str().unwrap(), "{name}");
         assert_eq!(best.through, tf["through"].as_bool().unwrap(), "{name}");
         let d: Vec<f64> = tf["direction"]
@@ -85,6 +88,18 @@ fn assert_matches(report: &Report, t: &serde_json::Value, name: &str) -> usize {
                 best.cross_section.shape, tf["profile"]["shape"]
             );
         }
+    }
+    // A feature on the tip or floor of feature k has k's match as its parent; one on a face
+    // of the base part has none.
+    for (tf, &id) in feats.iter().zip(&matched) {
+        let face = tf["host"]["face"].as_str().unwrap();
+        let want = face
+            .rsplit_once("of feature ")
+            .map(|(_, k)| matched[k.parse::<usize>().unwrap()]);
+        assert_eq!(
+            report.features[id].parent, want,
+            "{name}: parent of a feature on {face}"
+        );
     }
     profiles
 }

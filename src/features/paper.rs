@@ -83,5 +83,9 @@ pub fn feature(work: &Mesh, candidate: &Candidate, to_input: &[u32]) -> Option<F
         },
         vertices,
         confidence: candidate.contrast.clamp(0.0, 1.0),
+        host: None,
+        draft_deg: None,
+        blends: None,
+        parent: None,
     })
 }

@@ -38,6 +38,11 @@ pub struct RimFeature {
     pub triangles: Vec<u32>,
     /// Fraction of the rim's length whose turn (convex or concave) agrees with the kind.
     pub rim_agreement: f64,
+    /// The planar patch the feature stands on or is cut into.
+    pub host_patch: u32,
+    /// Index (in the list [`find`] returns) of the feature whose region holds this one's host
+    /// face: a counterbore for the hole in its floor, a boss for the boss on its tip.
+    pub parent: Option<usize>,
 }
 
 /// A boundary loop of a patch: its halfedges in order.
@@ -194,9 +199,35 @@ pub fn find(
             vertices,
             triangles: region.triangles,
             rim_agreement: rim_agreement(mesh, patches, l, kind),
+            host_patch: l.patch,
+            parent: None,
         });
     }
+    set_parents(patches, &mut found);
     found
+}
+
+/// Each feature's parent: of the other features whose region holds a triangle of its host
+/// face, the smallest (the innermost).
+fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
+    let parents: Vec<Option<usize>> = found
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let host = &patches.patches[f.host_patch as usize].triangles;
+            found
+                .iter()
+                .enumerate()
+                .filter(|&(j, g)| {
+                    j != i && host.iter().any(|t| g.triangles.binary_search(t).is_ok())
+                })
+                .min_by_key(|(_, g)| g.triangles.len())
+                .map(|(j, _)| j)
+        })
+        .collect();
+    for (f, p) in found.iter_mut().zip(parents) {
+        f.parent = p;
+    }
 }
 
 /// Every rim halfedge and its twin, with the index of its loop: the floods stop there.

@@ -15,6 +15,33 @@ pub struct st_report {
     labels: Vec<i32>,
     kind_names: Vec<CString>,
     shape_names: Vec<CString>,
+    /// Host shape names ("" for a feature without a host), one per feature.
+    host_names: Vec<CString>,
+    warnings: Vec<CString>,
+}
+
+/// Which edge of a feature a blend treats (report-v1 `blends[].edge`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_blend_edge {
+    /// Where a protrusion meets its host.
+    ST_BLEND_BASE = 0,
+    /// A protrusion's tip edge.
+    ST_BLEND_TOP = 1,
+    /// Where a pocket meets its host.
+    ST_BLEND_RIM = 2,
+    /// A pocket's floor edge.
+    ST_BLEND_FLOOR = 3,
+}
+
+/// Fillet or chamfer (report-v1 `blends[].kind`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_blend_kind {
+    /// A rounded edge; its size is the radius.
+    ST_BLEND_FILLET = 0,
+    /// A bevelled edge; its size is the leg.
+    ST_BLEND_CHAMFER = 1,
 }
 
 /// Kind of a feature. Later versions may report kinds this header does not know: they come
@@ -66,6 +93,12 @@ impl st_report {
                 .iter()
                 .map(|f| c_text(&f.cross_section.shape))
                 .collect(),
+            host_names: report
+                .features
+                .iter()
+                .map(|f| c_text(f.host.as_ref().map_or("", |h| h.shape.as_str())))
+                .collect(),
+            warnings: report.warnings.iter().map(|w| c_text(w)).collect(),
             report,
             json,
             labels,
@@ -363,6 +396,158 @@ pub unsafe extern "C" fn st_report_feature_vertices(
         unsafe {
             *vertices = f.vertices.as_ptr();
             *n = f.vertices.len();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Number of warnings of the report (what the tool assumed or repaired: a refined copy used for
+/// the heat stages, eigenpairs that did not converge, ...).
+///
+/// # Safety
+/// `report` is NULL or a live report; `n` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_warning_count(
+    report: *const st_report,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_warning_count", [report, n], {
+        unsafe { *n = (*report).warnings.len() };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Warning `k` (below [`st_report_warning_count`]) as text owned by the report; NULL when `k`
+/// is out of range.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_warning(report: *const st_report, k: usize) -> *const c_char {
+    ffi_guard!("st_report_warning", [report], {
+        let r = unsafe { &*report };
+        r.warnings.get(k).map(|w| w.as_ptr()).ok_or_else(|| {
+            Failure::invalid(format!(
+                "st_report_warning: warning {k} does not exist (the report has {})",
+                r.warnings.len()
+            ))
+        })
+    })
+}
+
+/// Shape of feature `i`'s host ("plane", "cylinder", "cone", "sphere", "torus", "other"), or
+/// "" when the method reports no host (the paper's); owned by the report, NULL when `i` is out
+/// of range.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_host_shape(
+    report: *const st_report,
+    i: usize,
+) -> *const c_char {
+    ffi_guard!("st_report_feature_host_shape", [report], {
+        let r = unsafe { &*report };
+        r.feature("st_report_feature_host_shape", i)?;
+        Ok(r.host_names[i].as_ptr())
+    })
+}
+
+/// The id of the feature that feature `i` lies in or on (a counterbore for the hole in its
+/// floor), or -1 when it has none.
+///
+/// # Safety
+/// `report` is NULL or a live report; `parent` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_parent(
+    report: *const st_report,
+    i: usize,
+    parent: *mut i64,
+) -> st_status {
+    ffi_guard!("st_report_feature_parent", [report, parent], {
+        let f = unsafe { &*report }.feature("st_report_feature_parent", i)?;
+        unsafe { *parent = f.parent.map_or(-1, |p| p as i64) };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Wall taper of feature `i` in degrees (positive when it narrows toward its tip or floor).
+/// `*known` is set false, and `*draft_deg` to 0, when the report gives none.
+///
+/// # Safety
+/// `report` is NULL or a live report; `draft_deg` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_draft(
+    report: *const st_report,
+    i: usize,
+    draft_deg: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_feature_draft", [report, draft_deg, known], {
+        let f = unsafe { &*report }.feature("st_report_feature_draft", i)?;
+        unsafe {
+            *draft_deg = f.draft_deg.unwrap_or(0.0);
+            *known = f.draft_deg.is_some();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Number of blends (fillets, chamfers) reported on feature `i` (0 also when none were looked
+/// for).
+///
+/// # Safety
+/// `report` is NULL or a live report; `n` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_blend_count(
+    report: *const st_report,
+    i: usize,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_feature_blend_count", [report, n], {
+        let f = unsafe { &*report }.feature("st_report_feature_blend_count", i)?;
+        unsafe { *n = f.blends.as_ref().map_or(0, Vec::len) };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Blend `k` of feature `i`: its edge, kind and size (fillet radius or chamfer leg, in mesh
+/// units).
+///
+/// # Safety
+/// `report` is NULL or a live report; `edge`, `kind` and `size` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_blend(
+    report: *const st_report,
+    i: usize,
+    k: usize,
+    edge: *mut st_blend_edge,
+    kind: *mut st_blend_kind,
+    size: *mut f64,
+) -> st_status {
+    ffi_guard!("st_report_feature_blend", [report, edge, kind, size], {
+        use crate::report::{BlendEdge, BlendKind};
+        let f = unsafe { &*report }.feature("st_report_feature_blend", i)?;
+        let blends = f.blends.as_deref().unwrap_or(&[]);
+        let b = blends.get(k).ok_or_else(|| {
+            Failure::invalid(format!(
+                "st_report_feature_blend: feature {i} has {} blends, not {}",
+                blends.len(),
+                k + 1
+            ))
+        })?;
+        unsafe {
+            *edge = match b.edge {
+                BlendEdge::Base => st_blend_edge::ST_BLEND_BASE,
+                BlendEdge::Top => st_blend_edge::ST_BLEND_TOP,
+                BlendEdge::Rim => st_blend_edge::ST_BLEND_RIM,
+                BlendEdge::Floor => st_blend_edge::ST_BLEND_FLOOR,
+            };
+            *kind = match b.kind {
+                BlendKind::Fillet => st_blend_kind::ST_BLEND_FILLET,
+                BlendKind::Chamfer => st_blend_kind::ST_BLEND_CHAMFER,
+            };
+            *size = b.size;
         }
         Ok(st_status::ST_OK)
     })
