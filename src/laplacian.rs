@@ -24,6 +24,7 @@
 //! (edge lengths only, the surface is not changed) until every edge is locally Delaunay
 //! (Bobenko and Springborn 2007), after which all cotangent weights are non-negative.
 
+use crate::mesh::halfedges::next;
 use crate::mesh::{Mesh, cross, norm, sub};
 use faer::sparse::{SparseColMat, Triplet};
 
@@ -415,11 +416,6 @@ impl IntrinsicMesh {
         link(t2, twin_t1);
         true
     }
-}
-
-#[inline]
-fn next(h: u32) -> u32 {
-    if h % 3 == 2 { h - 2 } else { h + 1 }
 }
 
 #[cfg(test)]

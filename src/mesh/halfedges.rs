@@ -45,6 +45,20 @@ impl Halfedges {
     }
 }
 
+/// The halfedge after `h` in its triangle: `3 f + k` -> `3 f + (k + 1) % 3`. It starts where
+/// `h` ends.
+#[inline]
+pub fn next(h: u32) -> u32 {
+    if h % 3 == 2 { h - 2 } else { h + 1 }
+}
+
+/// The halfedge before `h` in its triangle: `3 f + k` -> `3 f + (k + 2) % 3`. It ends where
+/// `h` starts.
+#[inline]
+pub fn prev(h: u32) -> u32 {
+    if h % 3 == 0 { h + 2 } else { h - 1 }
+}
+
 /// Tail and head vertex of halfedge `h`.
 #[inline]
 pub fn endpoints(mesh: &Mesh, h: u32) -> (u32, u32) {

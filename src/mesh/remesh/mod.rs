@@ -31,11 +31,12 @@ mod bvh;
 mod tests;
 mod topology;
 
+use super::halfedges::{next, prev};
 use super::validate::cleaned;
 use super::{Adjacency, Mesh, MeshError, add, dot, norm, scale, sub, validate};
 use bvh::{Bvh, bounds_of, closest_on_segment, closest_on_triangle};
 use std::time::Instant;
-use topology::{BuildError, Kind, NONE, Work, area_vec, face, next, prev};
+use topology::{BuildError, Kind, NONE, Work, area_vec, face};
 
 /// Target edge length of the remeshed surface.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,6 +3,7 @@
 //! local operations (split, collapse, flip) written as one "replace these triangles by those"
 //! primitive, so that twin links and feature labels are rebuilt the same way for all three.
 
+use crate::mesh::halfedges::{next, prev};
 use crate::mesh::{Mesh, cross, dot, norm, scale, sub};
 
 /// "No such element" in every index array.
@@ -42,14 +43,6 @@ pub(crate) struct Work {
     free: Vec<u32>,
 }
 
-#[inline]
-pub(crate) fn next(h: u32) -> u32 {
-    if h % 3 == 2 { h - 2 } else { h + 1 }
-}
-#[inline]
-pub(crate) fn prev(h: u32) -> u32 {
-    if h % 3 == 0 { h + 2 } else { h - 1 }
-}
 #[inline]
 pub(crate) fn face(h: u32) -> u32 {
     h / 3
