@@ -3,7 +3,7 @@
 //! report level, and the whole multiscale filtering (6 levels, hot and cold searches), median
 //! of five runs. Run with `cargo bench --bench filtering`.
 
-use shape_terra::filtering::{FilterParams, filter_with_info};
+use shape_terra::filtering::{FilterParams, filter};
 use shape_terra::mesh::{Adjacency, primitives};
 use shape_terra::persistence::{ClusterParams, cluster};
 use std::time::Instant;
@@ -61,7 +61,7 @@ fn main() {
     let fp = FilterParams::default();
     let mut found = (0, 0);
     let t_filter = median_ms(|| {
-        let (c, _) = filter_with_info(&adj, &mesh.positions, &retention, &fp);
+        let (c, _) = filter(&adj, &mesh.positions, &retention, &fp);
         found = (
             c.iter().filter(|c| !c.cold).count(),
             c.iter().filter(|c| c.cold).count(),

@@ -6,102 +6,39 @@
 //! vertex graph: each cluster is born at its seed (a local maximum of what is left) and takes
 //! the connected band of vertices the similarity admits.
 //!
-//! **Similarity.** "`r` is within similarity `s` of `r_ref`" means
+//! **Similarity.** "`r` is within similarity `s` of the seed's `r_seed`" means
 //!
 //! ```text
-//! |r - r_ref| <= (1 - s) * max(|r_ref|, eps)          (s in [0, 1], eps = floor * max_x |r_x|)
+//! |r - r_seed| <= (1 - s) * max(|r_seed|, eps)        (s in [0, 1], eps = floor * max_x |r_x|)
 //! ```
 //!
-//! **Reference (a change from the paper's literal reading, measured by issue 3).**
-//! [`Against::Seed`] (the default) compares every candidate with the cluster's seed: since the
-//! seed is the hottest vertex left, a cluster is the connected component, among the unassigned
-//! vertices, of the band `[s r_seed, r_seed]` that holds the seed. The bands of a smooth field
-//! are its level-set rings, which is what the paper's figures 10 and 11 show (elongated
-//! features as rings). [`Against::Neighbour`] compares each vertex with the cluster member it is
-//! reached from (the literal reading); the test is made symmetric,
-//! `|r_u - r_v| <= (1 - s) max(|r_u|, |r_v|, eps)`, so that its clusters are exactly the
-//! connected components of the graph of "similar" edges, independent of the visiting order. On
-//! any smooth field every edge is similar, so this mode chains the whole part into one cluster:
-//! it is kept for comparison (on the 35 uniform 2 mm fixtures it yields no candidate at all).
+//! **Reference: the seed (a change from the paper's literal reading, measured by issue 3).**
+//! Every candidate is compared with the cluster's seed: since the seed is the hottest vertex
+//! left, a cluster is the connected component, among the unassigned vertices, of the band
+//! `[s r_seed, r_seed]` that holds the seed. The bands of a smooth field are its level-set
+//! rings, which is what the paper's figures 10 and 11 show (elongated features as rings).
+//! The literal reading compares each vertex with the cluster member it is reached from; on a
+//! smooth field every mesh edge then joins two similar vertices, so similarity between
+//! neighbours chains the whole part into one cluster (on the 35 uniform 2 mm fixtures it
+//! yields no candidate at all).
 //!
 //! **Determinism.** Seeds are taken by decreasing retention, ties by increasing vertex index.
-//! In both modes the partition does not depend on the vertex numbering (a cluster is a
-//! connected component of a set defined by values only, and seeds of equal value yield the same
-//! components in either order); only the cluster labels may differ when seeds tie.
-//!
-//! **Small clusters.** Clusters of fewer than [`ClusterParams::min_size`] vertices (slivers
-//! along band edges, noise) are merged into the adjacent cluster they share most mesh edges
-//! with (ties: the closest mean retention, then the earlier cluster). The default, 1, merges
-//! nothing (the paper's behaviour).
+//! The partition does not depend on the vertex numbering (a cluster is a connected component
+//! of a set defined by values only, and seeds of equal value yield the same components in
+//! either order); only the cluster labels may differ when seeds tie.
 //!
 //! Cost: `O(N + E)` for the bands (every vertex is assigned once, and an edge is examined at
 //! most once per cluster that reaches either end), `O(N log N)` for the seed order.
 
-use crate::heat::Retention;
 use crate::mesh::Adjacency;
-
-/// Which retention quantity of stage 2 is clustered.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Signal {
-    /// The retention level `t_i / tau` (integer steps: many ties on a fine time grid).
-    Level,
-    /// The retention value, the integral of `R_x` up to `t_i` (continuous). Default: through
-    /// the whole of stage 4 (default parameters) on the 35 uniform 2 mm fixtures it finds 41 of
-    /// 63 features with 70 candidates, the level 37 with 135 and both 40 with 126.
-    #[default]
-    Value,
-    /// The mean of the level and the value, each divided by its own mean over the mesh
-    /// (dimensionless, both weigh alike).
-    Both,
-}
-
-impl Signal {
-    /// The per-vertex quantity this signal names, taken from the heat stage's output.
-    pub fn select(&self, retention: &Retention) -> Vec<f64> {
-        match self {
-            Signal::Level => retention.level.clone(),
-            Signal::Value => retention.value.clone(),
-            Signal::Both => {
-                let mean = |v: &[f64]| {
-                    let m = v.iter().sum::<f64>() / v.len().max(1) as f64;
-                    if m != 0.0 && m.is_finite() { m } else { 1.0 }
-                };
-                let (ml, mv) = (mean(&retention.level), mean(&retention.value));
-                retention
-                    .level
-                    .iter()
-                    .zip(&retention.value)
-                    .map(|(l, v)| 0.5 * (l / ml + v / mv))
-                    .collect()
-            }
-        }
-    }
-}
-
-/// What a candidate vertex's retention is compared with (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Against {
-    /// The cluster's seed, its hottest vertex. Default.
-    #[default]
-    Seed,
-    /// The neighbouring cluster member it is reached from (the paper's literal reading).
-    Neighbour,
-}
 
 /// Parameters of the persistence clustering.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct ClusterParams {
     /// Similarity `s` in `[0, 1]` (values outside are clamped): a vertex joins when its
-    /// retention is within `(1 - s)` of the reference, relatively. Default 0.85 (the paper's).
+    /// retention is within `(1 - s)` of the seed's, relatively. Default 0.85 (the paper's).
     pub similarity: f64,
-    /// Which retention quantity the caller should pass ([`Signal::select`]); [`cluster`]
-    /// itself clusters whatever slice it is given. Default [`Signal::Value`].
-    pub signal: Signal,
-    /// The reference of the similarity test. Default [`Against::Seed`].
-    pub against: Against,
-    /// Clusters with fewer vertices are merged into a neighbour. Default 1 (none merged).
-    pub min_size: usize,
     /// The relative floor `eps / max |r|` of the tolerance, so that a zero reference still
     /// admits exact equals and rounding noise. Default `1e-9`.
     pub floor: f64,
@@ -111,9 +48,6 @@ impl Default for ClusterParams {
     fn default() -> Self {
         Self {
             similarity: 0.85,
-            signal: Signal::Value,
-            against: Against::Seed,
-            min_size: 1,
             floor: 1e-9,
         }
     }
@@ -132,8 +66,7 @@ impl ClusterParams {
 /// One cluster: a connected set of vertices of similar retention.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cluster {
-    /// Its hottest vertex (ties: the smallest index); the seed it was grown from unless small
-    /// clusters were merged into it.
+    /// Its hottest vertex (ties: the smallest index), the seed it was grown from.
     pub seed: u32,
     /// Its vertices, ascending.
     pub vertices: Vec<u32>,
@@ -150,8 +83,6 @@ pub struct Clustering {
     pub label: Vec<u32>,
     /// The clusters, by decreasing retention of their seed (ties: smaller seed index first).
     pub clusters: Vec<Cluster>,
-    /// How many clusters smaller than [`ClusterParams::min_size`] were merged away.
-    pub merged: usize,
 }
 
 const UNSET: u32 = u32::MAX;
@@ -215,19 +146,11 @@ pub fn cluster(
         stack.clear();
         stack.push(seed);
         while let Some(u) = stack.pop() {
-            let ru = r[u as usize];
             for &v in adj.of(u as usize) {
                 if label[v as usize] != UNSET {
                     continue;
                 }
-                let rv = r[v as usize];
-                let similar = match params.against {
-                    Against::Seed => (rv - r_seed).abs() <= tol_seed,
-                    Against::Neighbour => {
-                        (rv - ru).abs() <= slack * ru.abs().max(rv.abs()).max(eps)
-                    }
-                };
-                if similar {
+                if (r[v as usize] - r_seed).abs() <= tol_seed {
                     label[v as usize] = c;
                     list.push(v);
                     stack.push(v);
@@ -237,81 +160,18 @@ pub fn cluster(
         members.push(list);
     }
 
-    let merged = merge_small(adj, r, &mut label, &mut members, params.min_size);
-    finish(positions, r, label, members, merged)
+    finish(positions, r, label, members)
 }
 
-/// Merges clusters smaller than `min_size` into neighbours (module docs); returns how many.
-fn merge_small(
-    adj: &Adjacency,
-    r: &[f64],
-    label: &mut [u32],
-    members: &mut [Vec<u32>],
-    min_size: usize,
-) -> usize {
-    if min_size <= 1 {
-        return 0;
-    }
-    let mean = |list: &[u32]| list.iter().map(|&v| r[v as usize]).sum::<f64>() / list.len() as f64;
-    // Small clusters, smallest first; ties by creation order (the seed order).
-    let mut small: Vec<u32> = (0..members.len() as u32)
-        .filter(|&c| members[c as usize].len() < min_size)
-        .collect();
-    small.sort_by_key(|&c| (members[c as usize].len(), c));
-    let mut merged = 0;
-    let mut counts: Vec<(u32, u32)> = Vec::new();
-    for c in small {
-        let list = &members[c as usize];
-        if list.is_empty() || list.len() >= min_size {
-            continue; // absorbed already, or grown by absorbing others
-        }
-        counts.clear();
-        for &u in list {
-            for &v in adj.of(u as usize) {
-                let l = label[v as usize];
-                if l != c {
-                    match counts.iter_mut().find(|(k, _)| *k == l) {
-                        Some((_, n)) => *n += 1,
-                        None => counts.push((l, 1)),
-                    }
-                }
-            }
-        }
-        if counts.is_empty() {
-            continue; // an isolated piece of the mesh: nothing to merge into
-        }
-        let own = mean(list);
-        let target = counts
-            .iter()
-            .map(|&(l, k)| (l, k, (mean(&members[l as usize]) - own).abs()))
-            .max_by(|a, b| {
-                a.1.cmp(&b.1)
-                    .then_with(|| b.2.total_cmp(&a.2))
-                    .then_with(|| b.0.cmp(&a.0))
-            })
-            .map(|t| t.0)
-            .unwrap();
-        let moved = std::mem::take(&mut members[c as usize]);
-        for &v in &moved {
-            label[v as usize] = target;
-        }
-        members[target as usize].extend(moved);
-        merged += 1;
-    }
-    merged
-}
-
-/// Drops emptied clusters, orders the rest by their hottest vertex and computes the summaries.
+/// Orders the clusters by their hottest vertex and computes the summaries.
 fn finish(
     positions: &[[f64; 3]],
     r: &[f64],
     mut label: Vec<u32>,
     members: Vec<Vec<u32>>,
-    merged: usize,
 ) -> Clustering {
     let mut clusters: Vec<Cluster> = members
         .into_iter()
-        .filter(|m| !m.is_empty())
         .map(|mut vertices| {
             vertices.sort_unstable();
             let seed = vertices
@@ -350,11 +210,7 @@ fn finish(
             label[v as usize] = c as u32;
         }
     }
-    Clustering {
-        label,
-        clusters,
-        merged,
-    }
+    Clustering { label, clusters }
 }
 
 #[cfg(test)]
@@ -401,7 +257,7 @@ mod tests {
     }
 
     #[test]
-    fn seed_mode_bands_are_exactly_the_similarity_band_of_the_seed() {
+    fn the_first_cluster_is_exactly_the_similarity_band_of_the_seed() {
         // One Gaussian bump on a 1 + bump field: the first cluster is the connected set of
         // vertices with r >= s * r_max around the peak, which is a disc.
         let m = primitives::grid(1.0, 1.0, 40, 40);
@@ -475,33 +331,23 @@ mod tests {
     }
 
     #[test]
-    fn neighbour_mode_chains_a_ramp_that_seed_mode_splits() {
-        // r = 1 + 4 x on [0, 1]: neighbours differ by 4 / 40 = 0.1, within 15% of r >= 1.
+    fn a_ramp_splits_into_bands_within_the_similarity_of_their_seed() {
+        // r = 1 + 4 x on [0, 1]: neighbours differ by 4 / 40 = 0.1, within 15% of r >= 1, so
+        // a similarity between neighbours would make one cluster of it.
         let m = primitives::grid(1.0, 0.25, 40, 10);
         let adj = Adjacency::new(&m);
         let r = field(&m, |p| 1.0 + 4.0 * p[0]);
-        let seed = cluster(&adj, &m.positions, &r, &ClusterParams::default());
-        let neighbour = cluster(
-            &adj,
-            &m.positions,
-            &r,
-            &ClusterParams {
-                against: Against::Neighbour,
-                ..Default::default()
-            },
-        );
-        check_partition(&adj, &seed);
-        check_partition(&adj, &neighbour);
-        assert_eq!(neighbour.clusters.len(), 1);
-        // Seed mode: bands [0.85^k * 5, 0.85^(k-1) * 5] down to 1: ceil(ln 5 / ln(1/0.85)) = 10.
+        let c = cluster(&adj, &m.positions, &r, &ClusterParams::default());
+        check_partition(&adj, &c);
+        // Bands [0.85^k * 5, 0.85^(k-1) * 5] down to 1: ceil(ln 5 / ln(1/0.85)) = 10.
         let expect = (5f64.ln() / (1.0 / 0.85f64).ln()).ceil() as usize;
         assert!(
-            (seed.clusters.len() as i64 - expect as i64).abs() <= 1,
+            (c.clusters.len() as i64 - expect as i64).abs() <= 1,
             "{} clusters, expected about {expect}",
-            seed.clusters.len()
+            c.clusters.len()
         );
         // Each band holds whole columns and its values lie within 15% of its seed.
-        for cl in &seed.clusters {
+        for cl in &c.clusters {
             let rs = r[cl.seed as usize];
             assert!(
                 cl.vertices
@@ -532,50 +378,14 @@ mod tests {
             r2[perm[old] as usize] = r[old];
         }
         let m2 = m.renumbered(&perm).expect("a permutation");
-        for against in [Against::Seed, Against::Neighbour] {
-            for min_size in [1, 5] {
-                let p = ClusterParams {
-                    similarity: 0.9,
-                    against,
-                    min_size,
-                    ..Default::default()
-                };
-                let a = cluster(&Adjacency::new(&m), &m.positions, &r, &p);
-                let b = cluster(&Adjacency::new(&m2), &m2.positions, &r2, &p);
-                assert_eq!(a.clusters.len(), b.clusters.len());
-                // Values are distinct, so even the labels agree.
-                for old in 0..n {
-                    assert_eq!(a.label[old], b.label[perm[old] as usize]);
-                }
-            }
+        let p = ClusterParams::default().with_similarity(0.9);
+        let a = cluster(&Adjacency::new(&m), &m.positions, &r, &p);
+        let b = cluster(&Adjacency::new(&m2), &m2.positions, &r2, &p);
+        assert_eq!(a.clusters.len(), b.clusters.len());
+        // Values are distinct, so even the labels agree.
+        for (old, &new) in perm.iter().enumerate() {
+            assert_eq!(a.label[old], b.label[new as usize]);
         }
-    }
-
-    #[test]
-    fn small_clusters_merge_into_their_main_neighbour() {
-        // A ramp with one isolated spike vertex: alone it is a cluster of one, merged it
-        // joins the band around it.
-        let m = primitives::grid(1.0, 1.0, 20, 20);
-        let adj = Adjacency::new(&m);
-        let mut r = field(&m, |p| 1.0 + 0.1 * p[0]);
-        let spike = 10 * 21 + 10;
-        r[spike] = 5.0;
-        let plain = cluster(&adj, &m.positions, &r, &ClusterParams::default());
-        assert_eq!(plain.clusters.len(), 2);
-        assert_eq!(plain.clusters[0].vertices, vec![spike as u32]);
-        let merged = cluster(
-            &adj,
-            &m.positions,
-            &r,
-            &ClusterParams {
-                min_size: 3,
-                ..Default::default()
-            },
-        );
-        assert_eq!(merged.clusters.len(), 1);
-        assert_eq!(merged.merged, 1);
-        assert_eq!(merged.clusters[0].seed as usize, spike);
-        check_partition(&adj, &merged);
     }
 
     #[test]

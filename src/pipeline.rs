@@ -550,7 +550,7 @@ fn heat_stages(
                 .map(|v| part_to_work[v])
                 .collect()
         };
-        for mut cand in filter(&adj, &sub.positions, &r.value, &fp) {
+        for mut cand in filter(&adj, &sub.positions, &r.value, &fp).0 {
             cand.vertices = to_part(&cand.vertices);
             for cl in cand.clusters.iter_mut() {
                 *cl = to_part(cl);

@@ -70,6 +70,7 @@ fn candidates(mesh: &Mesh, r: &[f64]) -> Vec<Candidate> {
         r,
         &FilterParams::default(),
     )
+    .0
 }
 
 #[test]

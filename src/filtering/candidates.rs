@@ -119,7 +119,7 @@ mod tests {
             cold: false,
             ..Default::default()
         };
-        let (c, info) = filter_with_info(&adj, &m.positions, &r, &params);
+        let (c, info) = filter(&adj, &m.positions, &r, &params);
         assert_eq!(c.len(), 2, "{info:?}");
         for (cand, ctr) in c.iter().zip(centres) {
             let tp = m.positions[cand.tip as usize];

@@ -186,7 +186,7 @@ mod tests {
             min_cold_fraction: 0.01,
             ..Default::default()
         };
-        let c = filter(&adj, &m.positions, &r, &params);
+        let (c, _) = filter(&adj, &m.positions, &r, &params);
         let hot: Vec<_> = c.iter().filter(|c| !c.cold).collect();
         assert_eq!(hot.len(), 1);
         assert_eq!(m.positions[hot[0].tip as usize][..2], bump);
@@ -207,7 +207,7 @@ mod tests {
         let m = primitives::grid(1.0, 1.0, 10, 10);
         let adj = Adjacency::new(&m);
         let r = vec![3.0; m.n_vertices()];
-        let (c, info) = filter_with_info(&adj, &m.positions, &r, &FilterParams::default());
+        let (c, info) = filter(&adj, &m.positions, &r, &FilterParams::default());
         assert!(c.is_empty());
         assert!(
             info.hot

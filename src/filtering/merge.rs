@@ -62,21 +62,11 @@ pub(super) fn search(
                 && b <= params.base_overlap * isl.vertices as f64;
         }
     }
-    // Pre-identified tips: those of the lowest level's islands, then those of each higher
-    // level's islands that no eligible island of a lower level holds (unless every level's
-    // tips are wanted).
-    let mut tips: Vec<u32> = Vec::new();
-    for (k, l) in levels.iter().enumerate() {
-        for isl in l.islands.iter().filter(|i| i.eligible) {
-            let seen = (0..k).any(|j| {
-                let i = levels[j].island_of_vertex(isl.tip);
-                i != u32::MAX && levels[j].islands[i as usize].eligible
-            });
-            if params.tips_from_all_levels || !seen {
-                tips.push(isl.tip);
-            }
-        }
-    }
+    // Pre-identified tips: those of every level's eligible islands.
+    let mut tips: Vec<u32> = levels
+        .iter()
+        .flat_map(|l| l.islands.iter().filter(|i| i.eligible).map(|i| i.tip))
+        .collect();
     tips.sort_unstable();
     tips.dedup();
     let mut enclosed: Vec<Vec<usize>> = levels.iter().map(|l| vec![0; l.islands.len()]).collect();

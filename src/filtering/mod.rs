@@ -35,8 +35,10 @@
 //! **Merge across levels.** Each validated island has a tip, its hottest vertex. The
 //! pre-identified tips are the tips of the eligible islands of every level (a rectangle's
 //! corners are separate tips at 0.95 and one island at 0.75: that island encloses the most
-//! tips); with [`FilterParams::tips_from_all_levels`] off, the lowest level's tips and those
-//! of higher levels that no eligible lower-level island holds. An island is
+//! tips). Taking only the lowest level's tips and those of higher levels that no eligible
+//! lower-level island holds leaves "the most tips enclosed" mostly tied: on the 35 uniform
+//! 2 mm fixtures that finds 35 of 63 features, every level's tips 41 (the whole islands of
+//! rectangles and L shapes, whose corners are separate tips at high similarity). An island is
 //! eligible unless it "swallows the base": it holds more than [`FilterParams::base_overlap`] of
 //! the base clusters' vertices at the report level, or more than that share of its own vertices
 //! lie in that base, or its area exceeds [`FilterParams::max_island_fraction`] of its piece of
@@ -91,12 +93,6 @@ pub struct FilterParams {
     pub base_overlap: f64,
     /// Also search cold basins (through holes, pocket floors). Default true.
     pub cold: bool,
-    /// Take the tips of every level's islands as pre-identified tips; when false, only the
-    /// lowest level's and those that no eligible island of a lower level holds (which leaves
-    /// "the most tips enclosed" mostly tied). Default true: on the 35 uniform 2 mm fixtures it
-    /// finds 41 of 63 features against 35 (the whole islands of rectangles and L shapes, whose
-    /// corners are separate tips at high similarity).
-    pub tips_from_all_levels: bool,
     /// Least [`Candidate::contrast`] of a hot candidate. Default 0.1: on the 35 uniform 2 mm
     /// fixtures the block's own corners and their surroundings stand out by 0.08 to 0.09 and
     /// the features by 0.08 to 0.5; 0.1 drops 55 of 70 false hot candidates and none of the 38
@@ -123,7 +119,6 @@ impl Default for FilterParams {
             max_island_fraction: 0.5,
             base_overlap: 0.5,
             cold: true,
-            tips_from_all_levels: true,
             min_hot_contrast: 0.1,
             min_cold_contrast: 0.05,
             min_cold_fraction: 0.05,
@@ -176,7 +171,8 @@ pub struct LevelInfo {
     pub eligible: usize,
 }
 
-/// What the filtering did, for the report and for tuning.
+/// What the filtering did (each search, level by level, and its pre-identified tips), to tune
+/// its parameters.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FilterInfo {
     /// The hot search, per scanned level (ascending).
@@ -189,19 +185,10 @@ pub struct FilterInfo {
     pub cold_tips: usize,
 }
 
-/// The candidate features of the mesh (hot first, then cold); see the module docs.
-/// `adj`, `positions` and `retention` describe the same vertices.
+/// The candidate features of the mesh (hot first, then cold), and what each search found at
+/// each level; see the module docs. `adj`, `positions` and `retention` describe the same
+/// vertices.
 pub fn filter(
-    adj: &Adjacency,
-    positions: &[[f64; 3]],
-    retention: &[f64],
-    params: &FilterParams,
-) -> Vec<Candidate> {
-    filter_with_info(adj, positions, retention, params).0
-}
-
-/// [`filter`], with what it found at each level.
-pub fn filter_with_info(
     adj: &Adjacency,
     positions: &[[f64; 3]],
     retention: &[f64],
@@ -259,13 +246,13 @@ mod tests {
             .map(|&p| 2.0 + gauss(p, [0.26, 0.26], 0.06) - 0.8 * gauss(p, [0.7, 0.7], 0.07))
             .collect();
         // The basin covers about 2.5% of the square: below the default area share.
-        let default = filter(&adj, &m.positions, &r, &FilterParams::default());
+        let (default, _) = filter(&adj, &m.positions, &r, &FilterParams::default());
         assert!(default.iter().all(|c| !c.cold));
         let params = FilterParams {
             min_cold_fraction: 0.01,
             ..Default::default()
         };
-        let c = filter(&adj, &m.positions, &r, &params);
+        let (c, _) = filter(&adj, &m.positions, &r, &params);
         let hot: Vec<_> = c.iter().filter(|c| !c.cold).collect();
         let cold: Vec<_> = c.iter().filter(|c| c.cold).collect();
         assert_eq!(hot.len(), 1);
@@ -303,13 +290,13 @@ mod tests {
             r2[perm[old] as usize] = r[old];
         }
         let m2 = m.renumbered(&perm).expect("a permutation");
-        let a = filter(
+        let (a, _) = filter(
             &Adjacency::new(&m),
             &m.positions,
             &r,
             &FilterParams::default(),
         );
-        let b = filter(
+        let (b, _) = filter(
             &Adjacency::new(&m2),
             &m2.positions,
             &r2,
