@@ -62,7 +62,7 @@ pub(super) fn inner_product(
 /// `threads` threads. Each thread copies its rows of `w` into a `b x rows` buffer, subtracts
 /// `h^T V^T` panel by panel and copies back. faer's kernels run this shape (a 16-row output,
 /// `V^T` as the unpacked right operand) at 35 to 48 GFlop/s against 15 to 30 for `w -= V h`
-/// with `V` by columns (measured on this 2-core machine at 20k x 600, 16 columns), and the
+/// with `V` by columns (measured on a 2-core machine at 20k x 600, 16 columns), and the
 /// two copies of a 20k x 16 block are small beside the product.
 pub(super) fn subtract_product_t(
     w: MatMut<'_, f64>,

@@ -36,9 +36,9 @@
 //!
 //! The basis is stored twice, by columns (`V`) and by rows (`V^T`): `V^T w` is fastest from
 //! the first, `w -= V h` from the second (faer packs the left operand, and packing `V` for a
-//! 16-column product costs more than the product). That made Gram-Schmidt 1.35-1.45 s ->
-//! 1.04-1.15 s on the 20k-vertex benchmark torus, for `8 n subspace` more bytes (97 MB there,
-//! 389 MB at 80k vertices).
+//! 16-column product costs more than the product). On the 20k-vertex benchmark torus
+//! Gram-Schmidt takes 1.04-1.15 s with the row copy and 1.35-1.45 s without it; the copy costs
+//! `8 n subspace` bytes (97 MB there, 389 MB at 80k vertices).
 //!
 //! # Convergence
 //!
@@ -110,9 +110,9 @@ pub struct SpectrumParams {
     pub dense_below: usize,
     /// Block size of the block Lanczos method: larger than the largest eigenvalue multiplicity
     /// that must be found reliably (a sphere has 1, 3, 5, 7, ...; meshed parts rarely exceed 8).
-    /// Larger blocks make the triangular solves and products more efficient but need more
-    /// vectors: on a 20k-vertex torus, 300 pairs took 1040 solves at 16 and 1376 at 32 (3.1 s
-    /// against 3.7 s when measured, before the row copy of the basis; README). Default 16.
+    /// Larger blocks make the triangular solves and products more efficient per vector but
+    /// need more vectors: on a 20k-vertex torus, 300 pairs need 1040 solves at 16 and 1376 at
+    /// 32, and the solve at 32 is the slower one. Default 16.
     pub block: usize,
     /// Largest basis size of the restarted Lanczos method; 0 picks `max(2 k, k + 4 block)`
     /// rounded up to whole blocks. Larger bases restart less but orthogonalise more. Default 0.

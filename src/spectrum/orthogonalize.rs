@@ -8,8 +8,9 @@ use faer::linalg::matmul::matmul;
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
-/// Orthogonalises the new block `w = Op V_p` against the basis `vb` and returns the
-/// coefficients `h` (`vb.ncols() x b`) with `w_in = vb h + w_out`.
+/// Orthogonalises the new block `w = Op V_p` against the basis `vb` (`vbt` is the same basis
+/// stored by rows, `vb^T`) and returns the coefficients `h` (`vb.ncols() x b`) with
+/// `w_in = vb h + w_out`. The products are split over `threads` threads.
 ///
 /// In exact arithmetic `w` only has components on the columns `local_from..` (the block
 /// recurrence: the previous and the current block, or after a restart the kept Ritz
@@ -17,8 +18,8 @@ use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 /// pass then removes what rounding left on the rest (the full reorthogonalisation). A
 /// third, full pass runs only when the full pass removed a sizeable part of a column
 /// (its norm fell below `1 / sqrt 2` of what it was: the test of Daniel, Gragg, Kaufman
-/// and Stewart), which is when one pass is not enough. Two full passes every time, as
-/// before, cost about 1.8 times as much (measured in the README's figures) for no digit.
+/// and Stewart), which is when one pass is not enough. Two full passes every time cost about
+/// 1.8 times as much Gram-Schmidt time and gain no digit (measured; README).
 pub(super) fn orthogonalize(
     vb: MatRef<'_, f64>,
     vbt: MatRef<'_, f64>,
@@ -61,8 +62,8 @@ pub(super) fn orthogonalize(
 /// writing `w_in = w_out R` into `r` (upper triangular).
 ///
 /// First by Cholesky QR twice on the column-scaled block ([`cholesky_qr2`]): three
-/// matrix-matrix passes over `w`, where modified Gram-Schmidt is `b^2` vector passes (it was
-/// 0.94 s of a 3.8 s solve at 17k vertices). When the block is too close to rank deficient
+/// matrix-matrix passes over `w`, where modified Gram-Schmidt is `b^2` vector passes (0.94 s
+/// of a 3.8 s solve at 17k vertices, measured). When the block is too close to rank deficient
 /// for that, by [`gram_schmidt_block`].
 pub(super) fn orthonormalize_block(
     basis: MatRef<'_, f64>,
@@ -197,9 +198,9 @@ fn gram_schmidt_block(
 ///
 /// faer's `norm_l2` guards against overflow and underflow with scaled, pairwise sums; on the
 /// Lanczos vectors (entries of order `1 / sqrt n`, far from the limits of `f64`) that guard
-/// cost 0.4 s of a 3.6 s solve at 20k vertices (about 3000 norms of 20k entries; 0.02 s
-/// now). The plain sum is kept when it is a normal number well inside the range of `f64`,
-/// faer's guarded norm is used otherwise.
+/// costs 0.4 s of a 3.6 s solve at 20k vertices (about 3000 norms of 20k entries), the plain
+/// sum 0.02 s. The plain sum is kept when it is a normal number well inside the range of
+/// `f64`, faer's guarded norm is used otherwise.
 fn col_norm(c: faer::ColRef<'_, f64>) -> f64 {
     let Some(contiguous) = c.try_as_col_major() else {
         return c.norm_l2();

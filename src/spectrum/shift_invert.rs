@@ -81,9 +81,9 @@ impl ShiftInvert {
             }
         }
         // Each thread solves its share of the columns sequentially. faer's own parallel
-        // triangular solve (Par::rayon) was 5.6 times slower than one sequential solve of the
-        // whole block on a 20k-vertex torus (4.4 s against 0.79 s for 1376 vectors on 2
-        // cores): its tasks are far too small for rayon's overhead.
+        // triangular solve (Par::rayon) is 5.6 times slower here than one sequential solve of
+        // the whole block, measured on a 20k-vertex torus (4.4 s against 0.79 s for 1376
+        // vectors on 2 cores): its tasks are far too small for rayon's overhead.
         let llt = LltRef::new(&self.symbolic, &self.values);
         let per = x.ncols().div_ceil(self.stacks.len()).max(1);
         if self.stacks.len() == 1 || x.ncols() <= per {
