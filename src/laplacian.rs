@@ -177,10 +177,10 @@ impl Operator {
             triplets.push(Triplet::new(v, v, diag[v]));
         }
         let total: f64 = mass.iter().sum();
-        if !(total > 0.0) || !total.is_finite() {
+        if !(total > 0.0 && total.is_finite()) {
             return Err(OperatorError::ZeroArea);
         }
-        if let Some(v) = mass.iter().position(|&m| !(m > 0.0)) {
+        if let Some(v) = mass.iter().position(|&m| m.is_nan() || m <= 0.0) {
             return Err(OperatorError::ZeroVertexArea(v));
         }
         if params.mass == MassKind::Identity {
@@ -211,11 +211,11 @@ impl Operator {
     pub fn apply_stiffness(&self, x: &[f64]) -> Vec<f64> {
         let w = self.stiffness.as_ref();
         let mut y = vec![0.0; x.len()];
-        for j in 0..w.ncols() {
+        for (j, &xj) in x[..w.ncols()].iter().enumerate() {
             let rows = w.row_idx_of_col_raw(j);
             let vals = w.val_of_col(j);
             for (&i, &v) in rows.iter().zip(vals) {
-                y[i] += v * x[j];
+                y[i] += v * xj;
             }
         }
         y
@@ -371,10 +371,7 @@ impl IntrinsicMesh {
         let place = |r0: f64, r1: f64, up: bool| -> Option<[f64; 3]> {
             let x = (r0 * r0 - r1 * r1 + lab * lab) / (2.0 * lab);
             let y2 = r0 * r0 - x * x;
-            if !(y2 > 0.0) {
-                return None;
-            }
-            Some([x, if up { y2.sqrt() } else { -y2.sqrt() }, 0.0])
+            (y2 > 0.0).then(|| [x, if up { y2.sqrt() } else { -y2.sqrt() }, 0.0])
         };
         let (Some(cx), Some(dx)) = (place(lca, lbc, true), place(lad, ldb, false)) else {
             return false;
@@ -382,7 +379,8 @@ impl IntrinsicMesh {
         // The flipped diagonal must lie inside the quad (both new triangles positively
         // oriented), which holds when a and b are on opposite sides of line cd.
         let side = |p: [f64; 3]| cross(sub(dx, cx), sub(p, cx))[2];
-        if !(side(ax) * side(bx) < 0.0) {
+        let opposite = side(ax) * side(bx) < 0.0;
+        if !opposite {
             return false;
         }
         let lcd = norm(sub(cx, dx));

@@ -14,8 +14,11 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// The mesh, its retention value and the truth features' (kind, sorted vertices).
-fn load(name: &str) -> (Mesh, Vec<f64>, Vec<(String, Vec<u32>)>) {
+/// The truth features of a fixture: (kind, sorted vertices) each.
+type Truth = Vec<(String, Vec<u32>)>;
+
+/// The mesh, its retention value and the truth features.
+fn load(name: &str) -> (Mesh, Vec<f64>, Truth) {
     let mesh = shape_terra::read_mesh(&fixture(&format!("{name}.ply"))).unwrap();
     let mut op_params = OperatorParams::default();
     op_params.intrinsic_delaunay = true;

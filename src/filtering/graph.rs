@@ -191,8 +191,9 @@ pub(super) fn coldest_weighted(
         .filter(|&c| only(c))
         .map(|c| (c, score(c)))
         .fold(None, |best: Option<(u32, f64)>, (c, s)| match best {
-            Some((_, bs)) if !(s > bs) => best,
-            _ => Some((c, s)),
+            Some((_, bs)) if s > bs => Some((c, s)),
+            Some(_) => best,
+            None => Some((c, s)),
         })
         .map(|b| b.0)
 }

@@ -149,13 +149,15 @@ pub(super) fn search(
         } else {
             params.min_hot_contrast
         };
-        if !(candidate.contrast >= floor) {
+        let stands_out = candidate.contrast >= floor;
+        if !stands_out {
             continue;
         }
         if cold {
             let area: f64 = vertices.iter().map(|&v| mesh.area[v as usize]).sum();
             let piece = mesh.piece_area[mesh.piece[candidate.tip as usize] as usize];
-            if !(area >= params.min_cold_fraction * piece) {
+            let large_enough = area >= params.min_cold_fraction * piece;
+            if !large_enough {
                 continue;
             }
         }

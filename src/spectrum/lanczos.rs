@@ -284,12 +284,11 @@ mod tests {
         };
         let s = solve(&w, &m, &p);
         let exact = grid_graph_spectrum(nx, ny);
-        for k in 0..60 {
+        for (k, &e) in exact.iter().enumerate().take(60) {
             assert!(
-                (s.values[k] - exact[k]).abs() <= 1e-9 * (exact[k] + 1e-3),
-                "k={k}: {} vs {}",
-                s.values[k],
-                exact[k]
+                (s.values[k] - e).abs() <= 1e-9 * (e + 1e-3),
+                "k={k}: {} vs {e}",
+                s.values[k]
             );
         }
         // Independence: V^T M V = I implies full rank of every eigenspace block.

@@ -115,7 +115,7 @@ fn cholesky_qr2(mut w: MatMut<'_, f64>, threads: usize) -> Option<Mat<f64>> {
         // the first pass needs them away from zero (cond(W) below ~1e6), the second pass
         // near one.
         let floor = if pass == 0 { 1e-6 } else { 0.5 };
-        if (0..b).any(|j| !(l[(j, j)] > floor)) {
+        if !(0..b).all(|j| l[(j, j)] > floor) {
             return None;
         }
         let mut linv = Mat::<f64>::identity(b, b);

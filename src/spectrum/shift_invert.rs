@@ -150,7 +150,7 @@ fn shifted_lower(
     let mut val = Vec::new();
     let mut col: Vec<(usize, f64)> = Vec::new();
     col_ptr.push(0usize);
-    for j in 0..n {
+    for (j, &m) in mass.iter().enumerate() {
         col.clear();
         let range = stiffness.col_range(j);
         for (&i, &v) in stiffness.row_idx()[range.clone()]
@@ -161,7 +161,7 @@ fn shifted_lower(
                 col.push((i, v));
             }
         }
-        col.push((j, -sigma * mass[j]));
+        col.push((j, -sigma * m));
         col.sort_unstable_by_key(|e| e.0);
         let mut last = usize::MAX;
         for &(i, v) in &col {

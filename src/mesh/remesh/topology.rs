@@ -98,10 +98,10 @@ impl Work {
             w.valive[v as usize] = true;
         }
         let mut ring = Vec::new();
-        for v in 0..nv {
+        for (v, &count) in incident.iter().enumerate() {
             if w.valive[v] {
                 w.ring(v as u32, &mut ring);
-                if ring.len() != incident[v] as usize {
+                if ring.len() != count as usize {
                     return Err(BuildError::NotAFan(v as u32));
                 }
             }
