@@ -328,7 +328,8 @@ impl Work {
     }
 
     /// Removes `rem`, merging it into its neighbour `keep` (which keeps its position). The
-    /// caller has checked that this is allowed ([`Self::collapse_ok`]).
+    /// caller has checked that this is allowed
+    /// ([`Remesher::collapse_ok`](super::Remesher::collapse_ok)).
     pub(crate) fn collapse(&mut self, rem: u32, keep: u32, ring: &mut Vec<u32>) {
         self.ring(rem, ring);
         let mut old = Vec::with_capacity(ring.len());
