@@ -642,7 +642,7 @@ fn islands(work: &Mesh, signature: &Signature, params: &Params) -> HeatResult {
                 .map(|v| c.to_work[v])
                 .collect()
         };
-        for mut cand in filter(&adj, &sub.positions, &r.value, &params.filtering) {
+        for mut cand in filter(&adj, &sub.positions, &r.value, &params.filtering).0 {
             cand.vertices = to_work(&cand.vertices);
             for cl in cand.clusters.iter_mut() {
                 *cl = to_work(cl);

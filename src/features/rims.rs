@@ -11,6 +11,7 @@
 use super::patches::{NO_TWIN, Patches, endpoints, opposite};
 use super::profile::{self, Profile};
 use super::{FeatureParams, plane_basis};
+use crate::mesh::halfedges::next;
 use crate::mesh::{Mesh, dot, norm, scale, sub};
 use crate::report::FeatureKind;
 use std::collections::{BTreeMap, BTreeSet};
@@ -120,7 +121,6 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
 /// head inside the patch until a border edge is met. `None` if the fan does not close (a
 /// non-manifold vertex).
 fn next_border(patches: &Patches, h: u32) -> Option<u32> {
-    let next = |h: u32| if h % 3 == 2 { h - 2 } else { h + 1 };
     let mut g = next(h);
     for _ in 0..10_000 {
         if patches.is_patch_border(g) {

@@ -3,6 +3,7 @@
 //! local operations (split, collapse, flip) written as one "replace these triangles by those"
 //! primitive, so that twin links and feature labels are rebuilt the same way for all three.
 
+use crate::mesh::halfedges::{next, prev};
 use crate::mesh::{Mesh, cross, dot, norm, scale, sub};
 
 /// "No such element" in every index array.
@@ -42,14 +43,6 @@ pub(crate) struct Work {
     free: Vec<u32>,
 }
 
-#[inline]
-pub(crate) fn next(h: u32) -> u32 {
-    if h % 3 == 2 { h - 2 } else { h + 1 }
-}
-#[inline]
-pub(crate) fn prev(h: u32) -> u32 {
-    if h % 3 == 0 { h + 2 } else { h - 1 }
-}
 #[inline]
 pub(crate) fn face(h: u32) -> u32 {
     h / 3
@@ -105,10 +98,10 @@ impl Work {
             w.valive[v as usize] = true;
         }
         let mut ring = Vec::new();
-        for v in 0..nv {
+        for (v, &count) in incident.iter().enumerate() {
             if w.valive[v] {
                 w.ring(v as u32, &mut ring);
-                if ring.len() != incident[v] as usize {
+                if ring.len() != count as usize {
                     return Err(BuildError::NotAFan(v as u32));
                 }
             }
@@ -335,7 +328,8 @@ impl Work {
     }
 
     /// Removes `rem`, merging it into its neighbour `keep` (which keeps its position). The
-    /// caller has checked that this is allowed ([`Self::collapse_ok`]).
+    /// caller has checked that this is allowed
+    /// ([`Remesher::collapse_ok`](super::Remesher::collapse_ok)).
     pub(crate) fn collapse(&mut self, rem: u32, keep: u32, ring: &mut Vec<u32>) {
         self.ring(rem, ring);
         let mut old = Vec::with_capacity(ring.len());
