@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test of shape-terra, from a fresh Debian 12 machine with rustup: installs what the
-# tests need (apt and pip), then runs the Rust tests (unit, integration, C and C++ harness),
+# tests need (apt and pip), then runs rustfmt and clippy, the Rust tests (unit, integration, C
+# and C++ harness),
 # the header drift check, the fixture regeneration check, the recognition floor over a set of
 # fixtures, the MeshLab and binding tests in Python and the FreeCAD add-on's tests.
 #
@@ -22,8 +23,11 @@ if [ -z "${SKIP_INSTALL:-}" ]; then
     libfontconfig1 libfreetype6 libx11-6 libxcb1 libpng16-16 >/dev/null
   log "install python packages"
   python3 -m pip install --quiet --disable-pip-version-check numpy scipy pymeshlab pytest
-  log "install cbindgen (generates the C header)"
+  log "install cbindgen (generates the C header), clippy and rustfmt"
   command -v cbindgen >/dev/null || cargo install cbindgen --version 0.29.4 --locked --quiet
+  # Already there with a default rustup profile; added otherwise (needs the rustup server).
+  cargo clippy --version >/dev/null 2>&1 && cargo fmt --version >/dev/null 2>&1 ||
+    rustup component add clippy rustfmt
 fi
 
 # Each step below runs even when an earlier one failed (except that nothing runs without a
@@ -44,6 +48,9 @@ step() {
 log "build"
 cargo build --release --locked
 
+step "rustfmt" cargo fmt --all --check
+step "clippy (every target, warnings are errors)" \
+  cargo clippy --release --locked --all-targets -- -D warnings
 # (no doc tests: the crate's examples are its tests and benches)
 step "cargo test" cargo test --release --locked --lib --bins --tests
 step "cross-checks against OpenMesh and CGAL (cxx)" \

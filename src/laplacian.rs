@@ -24,8 +24,9 @@
 //! (edge lengths only, the surface is not changed) until every edge is locally Delaunay
 //! (Bobenko and Springborn 2007), after which all cotangent weights are non-negative.
 
+use crate::geom::{cross, norm, sub};
+use crate::mesh::Mesh;
 use crate::mesh::halfedges::next;
-use crate::mesh::{Mesh, cross, norm, sub};
 use faer::sparse::{SparseColMat, Triplet};
 
 /// How the per-vertex area `S_i` (the mass) is computed.

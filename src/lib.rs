@@ -13,6 +13,7 @@
 pub mod features;
 pub mod ffi;
 pub mod filtering;
+pub mod geom;
 pub mod heat;
 pub mod io;
 pub mod laplacian;

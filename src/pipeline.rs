@@ -668,8 +668,8 @@ fn nearest(work: &Mesh, set: &[u32], p: [f64; 3]) -> u32 {
     set.iter()
         .copied()
         .min_by(|&a, &b| {
-            let da = crate::mesh::norm(crate::mesh::sub(work.positions[a as usize], p));
-            let db = crate::mesh::norm(crate::mesh::sub(work.positions[b as usize], p));
+            let da = crate::geom::norm(crate::geom::sub(work.positions[a as usize], p));
+            let db = crate::geom::norm(crate::geom::sub(work.positions[b as usize], p));
             da.total_cmp(&db)
         })
         .unwrap_or(u32::MAX)

@@ -104,13 +104,22 @@ fn assert_matches(report: &Report, t: &serde_json::Value, name: &str) -> usize {
     profiles
 }
 
+/// The families whose every feature has sharp rims on a planar host: recognized exactly, and
+/// asserted so here. The soft-edge families (fillet, chamfer, draft) are measured by
+/// `scripts/eval.py` and have their own floors below.
+const SHARP_FAMILIES: [&str; 7] = [
+    "block_top",
+    "combo",
+    "disk_top",
+    "multi_face",
+    "nested",
+    "rotated",
+    "through",
+];
+
 fn each_truth(variant: &str, mut f: impl FnMut(&Path, &serde_json::Value)) -> usize {
     let mut n = 0;
-    let mut dirs: Vec<_> = std::fs::read_dir(fixtures())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .collect();
+    let mut dirs: Vec<_> = SHARP_FAMILIES.iter().map(|d| fixtures().join(d)).collect();
     dirs.sort();
     for dir in dirs {
         let mut files: Vec<_> = std::fs::read_dir(&dir)

@@ -27,7 +27,8 @@ pub mod patches;
 pub mod profile;
 pub mod rims;
 
-use crate::mesh::{Mesh, dot, normalize, sub};
+use crate::geom::{dot, normalize, sub};
+use crate::mesh::Mesh;
 
 /// Parameters of the feature stage.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -103,23 +104,6 @@ pub fn axis_by_centroids(points: &[[f64; 3]]) -> Option<[f64; 3]> {
     Some(a)
 }
 
-/// An orthonormal basis `(u, v)` of the plane normal to `n`, chosen canonically: `u` is the
-/// projection of the world axis least aligned with `n` (x before y before z on ties), so that
-/// in-plane angles of parts that are not rotated are measured from the x (or y) axis.
-pub fn plane_basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let mut best = 0;
-    for k in 1..3 {
-        if n[k].abs() < n[best].abs() - 1e-9 {
-            best = k;
-        }
-    }
-    let a = axes[best];
-    let u = normalize(sub(a, crate::mesh::scale(n, dot(a, n))));
-    let v = crate::mesh::cross(n, u);
-    (u, v)
-}
-
 /// Mean of the positions of `vertices`.
 pub fn centroid(mesh: &Mesh, vertices: &[u32]) -> [f64; 3] {
     let mut c = [0.0; 3];
@@ -156,15 +140,5 @@ mod tests {
         let b = axis_by_centroids(&rev).unwrap();
         assert!((dot(b, d) + 1.0).abs() < 1e-12);
         assert!(axis_by_centroids(&pts[..1]).is_none());
-    }
-
-    #[test]
-    fn plane_basis_is_orthonormal_and_canonical() {
-        let (u, v) = plane_basis([0.0, 0.0, 1.0]);
-        assert_eq!(u, [1.0, 0.0, 0.0]);
-        assert!((v[1] - 1.0).abs() < 1e-15);
-        let n = normalize([0.3, -0.4, 0.8]);
-        let (u, v) = plane_basis(n);
-        assert!(dot(u, n).abs() < 1e-12 && dot(v, n).abs() < 1e-12 && dot(u, v).abs() < 1e-12);
     }
 }

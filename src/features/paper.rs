@@ -6,9 +6,11 @@
 //! (a basin of low retention) a pocket.
 
 use super::profile;
-use super::{axis_by_centroids, centroid, plane_basis};
+use super::{axis_by_centroids, centroid};
 use crate::filtering::Candidate;
-use crate::mesh::{Mesh, add, dot, normalize, scale};
+use crate::geom::plane_basis;
+use crate::geom::{add, dot, normalize, scale};
+use crate::mesh::Mesh;
 use crate::report::{CrossSection, Feature, FeatureKind};
 
 /// The paper's feature for `candidate` (vertices of `work`), reported over the input's

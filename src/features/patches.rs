@@ -5,7 +5,8 @@
 //! exactly two consistently oriented triangles join; a boundary or non-manifold edge always
 //! separates.
 
-use crate::mesh::{Mesh, add, dot, normalize, scale};
+use crate::geom::{add, dot, normalize, scale};
+use crate::mesh::Mesh;
 
 pub use crate::mesh::halfedges::{Halfedges, NO_TWIN, endpoints, opposite};
 
@@ -44,7 +45,7 @@ impl Patches {
     pub fn new(mesh: &Mesh, smooth_angle_deg: f64, planar_tolerance_deg: f64) -> Self {
         let halfedges = Halfedges::new(mesh);
         let normals = filtered_normals(mesh, 3, 30.0);
-        let cos_smooth = smooth_angle_deg.to_radians().cos();
+        let sharp = crate::geom::SharpAngle::new(smooth_angle_deg);
         let cos_planar = planar_tolerance_deg.to_radians().cos();
         let nf = mesh.n_faces();
         // 1. Region growing across smooth edges.
@@ -65,7 +66,7 @@ impl Patches {
                     }
                     let g = t / 3;
                     if label[g as usize] == u32::MAX
-                        && dot(normals[f as usize], normals[g as usize]) > cos_smooth
+                        && !sharp.is_sharp(normals[f as usize], normals[g as usize])
                     {
                         label[g as usize] = n_labels;
                         stack.push(g);
@@ -94,7 +95,7 @@ impl Patches {
             let (a, b) = (label[(h / 3) as usize], label[(t / 3) as usize]);
             if a != b && small(a) && !small(b) {
                 let (p, q) = endpoints(mesh, h);
-                let len = crate::mesh::norm(crate::mesh::sub(
+                let len = crate::geom::norm(crate::geom::sub(
                     mesh.positions[q as usize],
                     mesh.positions[p as usize],
                 ));

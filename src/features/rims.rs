@@ -8,11 +8,13 @@
 //! region rises above the host plane or sinks below it makes it a protrusion or a pocket; the
 //! convex or concave turn of the surface at the rim, which should agree, sets the confidence.
 
+use super::FeatureParams;
 use super::patches::{NO_TWIN, Patches, endpoints, opposite};
 use super::profile::{self, Profile};
-use super::{FeatureParams, plane_basis};
+use crate::geom::plane_basis;
+use crate::geom::{dot, norm, scale, sub};
+use crate::mesh::Mesh;
 use crate::mesh::halfedges::next;
-use crate::mesh::{Mesh, dot, norm, scale, sub};
 use crate::report::FeatureKind;
 use std::collections::{BTreeMap, BTreeSet};
 

@@ -55,7 +55,7 @@ impl<'a> MeshData<'a> {
 /// of the adjacency. Vertices on no triangle get the mean area (or 1 when there is none), so
 /// that every vertex weighs something.
 fn vertex_areas(adj: &Adjacency, positions: &[[f64; 3]]) -> Vec<f64> {
-    use crate::mesh::{cross, norm, sub};
+    use crate::geom::{cross, norm, sub};
     let n = positions.len();
     let mut area = vec![0.0; n];
     for &[a, b] in &adj.edges {

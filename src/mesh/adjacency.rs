@@ -29,7 +29,7 @@ impl EdgeLengths {
             .edges
             .iter()
             .map(|e| {
-                super::norm(super::sub(
+                crate::geom::norm(crate::geom::sub(
                     mesh.positions[e[0] as usize],
                     mesh.positions[e[1] as usize],
                 ))

@@ -12,6 +12,8 @@ pub mod validate;
 pub mod weld;
 
 pub use adjacency::{Adjacency, EdgeLengths, components};
+
+use crate::geom::{add, cross, dot, norm, normalize, sub};
 pub use validate::{MeshError, Validation, validate};
 
 /// An indexed triangle mesh: positions in the input's own units and counter-clockwise triangles
@@ -178,49 +180,6 @@ impl Mesh {
             .collect();
         (Mesh::new(positions, triangles), old_index)
     }
-}
-
-// Small vector helpers on `[f64; 3]`, shared by every geometric stage.
-
-/// `a - b`.
-#[inline]
-pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-/// `a + b`.
-#[inline]
-pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-/// `s * a`.
-#[inline]
-pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-/// Dot product.
-#[inline]
-pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-/// Cross product.
-#[inline]
-pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-/// Euclidean length.
-#[inline]
-pub fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-/// `a / |a|`, or zero when `|a|` is zero.
-#[inline]
-pub fn normalize(a: [f64; 3]) -> [f64; 3] {
-    let n = norm(a);
-    if n > 0.0 { scale(a, 1.0 / n) } else { [0.0; 3] }
 }
 
 #[cfg(test)]

@@ -2,7 +2,8 @@
 //! serve as benchmarks of a given size (torus). Used by tests and benchmarks, never by the
 //! recognition itself.
 
-use super::{Mesh, normalize, scale};
+use super::Mesh;
+use crate::geom::{normalize, scale};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 

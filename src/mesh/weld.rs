@@ -63,7 +63,7 @@ pub fn weld_tolerance(mesh: &Mesh, tol: f64) -> (Mesh, Vec<u32>) {
                 for dz in -1..=1 {
                     if let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) {
                         for &q in list {
-                            let d = super::norm(super::sub(p, positions[q as usize]));
+                            let d = crate::geom::norm(crate::geom::sub(p, positions[q as usize]));
                             if d <= tol && found.is_none_or(|f| q < f) {
                                 found = Some(q);
                             }

@@ -2,7 +2,7 @@
 //! back onto the input surface (a patch of input triangles, or a feature line of input segments)
 //! after each move, so the query must cost O(log n), not O(n).
 
-use crate::mesh::{add, dot, scale, sub};
+use crate::geom::{dot, sub};
 
 /// Items per leaf: small leaves keep the exact tests few; deeper trees cost more box tests.
 const LEAF: usize = 4;
@@ -172,85 +172,10 @@ pub(crate) fn bounds_of(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
     (lo, hi)
 }
 
-/// Nearest point to `p` on segment `ab`.
-pub(crate) fn closest_on_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    let ab = sub(b, a);
-    let l2 = dot(ab, ab);
-    if l2 == 0.0 {
-        return a;
-    }
-    let t = (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0);
-    if t == 0.0 {
-        a
-    } else if t == 1.0 {
-        b
-    } else {
-        add(a, scale(ab, t))
-    }
-}
-
-/// Nearest point to `p` on triangle `abc`, by the Voronoi region of the triangle that `p`
-/// falls in (three corners, three edges, the interior). A point in the interior region is
-/// written `a + v ab + w ac`, so a triangle in an axis-aligned plane returns that plane's
-/// coordinate exactly.
-pub(crate) fn closest_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
-    let ab = sub(b, a);
-    let ac = sub(c, a);
-    let ap = sub(p, a);
-    let d1 = dot(ab, ap);
-    let d2 = dot(ac, ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = sub(p, b);
-    let d3 = dot(ab, bp);
-    let d4 = dot(ac, bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return closest_on_segment(p, a, b);
-    }
-    let cp = sub(p, c);
-    let d5 = dot(ab, cp);
-    let d6 = dot(ac, cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return closest_on_segment(p, a, c);
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return closest_on_segment(p, b, c);
-    }
-    let denom = va + vb + vc;
-    if denom <= 0.0 {
-        // Degenerate triangle: fall back on its edges.
-        let cands = [
-            closest_on_segment(p, a, b),
-            closest_on_segment(p, b, c),
-            closest_on_segment(p, a, c),
-        ];
-        return cands
-            .into_iter()
-            .min_by(|x, y| {
-                let dx = sub(*x, p);
-                let dy = sub(*y, p);
-                dot(dx, dx).total_cmp(&dot(dy, dy))
-            })
-            .unwrap_or(a);
-    }
-    let v = vb / denom;
-    let w = vc / denom;
-    add(a, add(scale(ab, v), scale(ac, w)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::closest_on_triangle;
 
     #[test]
     fn nearest_triangle_matches_brute_force() {

@@ -33,8 +33,11 @@ mod topology;
 
 use super::halfedges::{next, prev};
 use super::validate::cleaned;
-use super::{Adjacency, Mesh, MeshError, add, dot, norm, scale, sub, validate};
-use bvh::{Bvh, bounds_of, closest_on_segment, closest_on_triangle};
+use super::{Adjacency, Mesh, MeshError, validate};
+use crate::geom::{
+    SharpAngle, add, closest_on_segment, closest_on_triangle, dot, norm, scale, sub,
+};
+use bvh::{Bvh, bounds_of};
 use std::time::Instant;
 use topology::{BuildError, Kind, NONE, Work, area_vec, face};
 
@@ -361,8 +364,9 @@ struct Remesher {
     hi2: f64,
     /// Twice the smallest triangle area accepted, squared mesh units.
     area_eps: f64,
-    /// Cosine of the sharp angle: a flip may not create a dihedral beyond it.
-    sharp_cos: f64,
+    /// The sharp angle: feature edges are sharper, and a flip may not create a dihedral
+    /// beyond it.
+    sharp: SharpAngle,
     info: RemeshInfo,
     ring: Vec<u32>,
     ring2: Vec<u32>,
@@ -376,7 +380,7 @@ impl Remesher {
     fn new(mut w: Work, clean: &Mesh, l: f64, params: &RemeshParams) -> Self {
         let nf = clean.n_faces();
         let nv = clean.n_vertices();
-        let sharp_cos = params.sharp_angle_deg.to_radians().cos();
+        let sharp = SharpAngle::new(params.sharp_angle_deg);
         let normals: Vec<[f64; 3]> = (0..nf).map(|f| clean.face_normal(f)).collect();
         // Feature edges, once each: (halfedge, a, b).
         let mut feat: Vec<(u32, u32, u32)> = Vec::new();
@@ -386,7 +390,7 @@ impl Remesher {
                 continue;
             }
             let sharp =
-                t == NONE || dot(normals[face(h) as usize], normals[face(t) as usize]) < sharp_cos;
+                t == NONE || sharp.is_sharp(normals[face(h) as usize], normals[face(t) as usize]);
             if sharp {
                 feat.push((h, w.org(h), w.dst(h)));
             }
@@ -407,9 +411,9 @@ impl Remesher {
                         if a as usize == v { b } else { a }
                     };
                     let p = clean.positions[v];
-                    let d1 = crate::mesh::normalize(sub(p, clean.positions[other(e[0]) as usize]));
-                    let d2 = crate::mesh::normalize(sub(clean.positions[other(e[1]) as usize], p));
-                    dot(d1, d2) < sharp_cos
+                    let d1 = crate::geom::normalize(sub(p, clean.positions[other(e[0]) as usize]));
+                    let d2 = crate::geom::normalize(sub(clean.positions[other(e[1]) as usize], p));
+                    sharp.is_sharp(d1, d2)
                 }
                 _ => true,
             };
@@ -534,7 +538,7 @@ impl Remesher {
             lo2: (0.8 * l) * (0.8 * l),
             hi2: (4.0 / 3.0 * l) * (4.0 / 3.0 * l),
             area_eps: 1e-10 * l * l,
-            sharp_cos,
+            sharp,
             info,
             ring: Vec::new(),
             ring2: Vec::new(),
@@ -735,7 +739,7 @@ impl Remesher {
         for &h in &self.ring2 {
             let a = sub(self.w.p(self.w.dst(h)), p);
             let b = sub(self.w.p(self.w.org(prev(h))), p);
-            sum += norm(crate::mesh::cross(a, b)).atan2(dot(a, b));
+            sum += norm(crate::geom::cross(a, b)).atan2(dot(a, b));
         }
         let n = (sum / (std::f64::consts::PI / 3.0)).round() as i64;
         (n + boundary as i64).max(2)
@@ -811,7 +815,7 @@ impl Remesher {
                     || l2 < self.area_eps
                     || dot(n1, old) <= 0.0
                     || dot(n2, old) <= 0.0
-                    || dot(n1, n2) < self.sharp_cos * l1 * l2
+                    || dot(n1, n2) < self.sharp.cos() * l1 * l2
                 {
                     continue;
                 }
@@ -882,7 +886,7 @@ impl Remesher {
                         continue;
                     }
                     let (u, x) = (w.p(ends[0]), w.p(ends[1]));
-                    let dir = crate::mesh::normalize(sub(x, u));
+                    let dir = crate::geom::normalize(sub(x, u));
                     let mid = scale(add(u, x), 0.5);
                     target[v as usize] = Some(add(p, scale(dir, dot(dir, sub(mid, p)))));
                 }

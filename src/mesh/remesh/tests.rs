@@ -3,7 +3,8 @@
 //! uniform: little changes), rigid motions, and refused inputs.
 
 use super::*;
-use crate::mesh::{Mesh, cross, normalize, primitives};
+use crate::geom::{cross, normalize};
+use crate::mesh::{Mesh, primitives};
 use std::f64::consts::PI;
 
 /// Appends a planar convex polygon, fanned from its first corner, with every triangle turned

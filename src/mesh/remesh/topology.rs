@@ -3,8 +3,9 @@
 //! local operations (split, collapse, flip) written as one "replace these triangles by those"
 //! primitive, so that twin links and feature labels are rebuilt the same way for all three.
 
+use crate::geom::{cross, dot, norm, scale, sub};
+use crate::mesh::Mesh;
 use crate::mesh::halfedges::{next, prev};
-use crate::mesh::{Mesh, cross, dot, norm, scale, sub};
 
 /// "No such element" in every index array.
 pub(crate) const NONE: u32 = u32::MAX;
@@ -398,7 +399,7 @@ impl Work {
         for &h in ring {
             let t = self.tri[face(h) as usize];
             let a = area_vec(self.p(t[0]), self.p(t[1]), self.p(t[2]));
-            n = crate::mesh::add(n, a);
+            n = crate::geom::add(n, a);
         }
         let l = norm(n);
         if l > 0.0 { scale(n, 1.0 / l) } else { n }
