@@ -8,6 +8,13 @@ recall, F1, direction error in degrees (median, 95th percentile; through holes u
 relative height error (median, 95th percentile), profile accuracy (same shape name among the
 matches) and time per part.
 
+When some truth features have blends (fillets, chamfers) or drafted walls, a second table
+follows for the family/variant groups that hold them: the true features with blends or a
+draft and the recall over them, true blends, reported blends (over all reported features; "-"
+when no report gives `blends`), true blends matched on matched features by edge and kind,
+the relative blend size error (median), and the absolute draft error in degrees (median, on
+matched features where both truth and report give `draft_deg`, straight walls included).
+
     python3 scripts/eval.py [--fixtures fixtures] [--bin target/release/shape-terra]
                             [--variants uniform2,raw] [--min-f1 0.95] [-- extra recognize flags]
 
@@ -86,23 +93,63 @@ def match(report, truth):
     return out
 
 
+def is_soft(tf):
+    """Whether a true feature has blends or drafted walls."""
+    return bool(tf.get("blends")) or bool(tf.get("draft_deg"))
+
+
+def match_blends(true_blends, rep_blends):
+    """Pairs (true, reported) of blends on the same edge with the same kind, one to one,
+    nearest size first."""
+    pairs = []
+    for i, tb in enumerate(true_blends):
+        for j, rb in enumerate(rep_blends):
+            if rb.get("edge") == tb["edge"] and rb.get("kind") == tb["kind"]:
+                pairs.append((abs(rb.get("size", 0.0) - tb["size"]), i, j))
+    pairs.sort()
+    used_t, used_r, out = set(), set(), []
+    for _, i, j in pairs:
+        if i not in used_t and j not in used_r:
+            used_t.add(i)
+            used_r.add(j)
+            out.append((true_blends[i], rep_blends[j]))
+    return out
+
+
 class Stats:
     def __init__(self):
         self.tp = self.n_true = self.n_rep = 0
         self.dir_err, self.h_err, self.prof = [], [], []
         self.times, self.failures = [], []
+        # blends and drafts
+        self.soft_true = self.soft_tp = 0
+        self.blends_true = self.blends_rep = self.blends_matched = 0
+        self.blends_reported = False  # some report gave `blends`
+        self.blend_err, self.draft_err = [], []
 
     def add(self, report, truth, dt):
         self.times.append(dt)
         self.n_true += len(truth["features"])
+        self.soft_true += sum(is_soft(tf) for tf in truth["features"])
+        self.blends_true += sum(len(tf.get("blends", [])) for tf in truth["features"])
         if report is None:
             return
         self.n_rep += len(report["features"])
+        for rf in report["features"]:
+            if "blends" in rf:
+                self.blends_reported = True
+                self.blends_rep += len(rf["blends"] or [])
         for tf, rf, _ in match(report, truth):
             self.tp += 1
             self.dir_err.append(angle_deg(tf["direction"], rf["direction"], tf["through"]))
             self.h_err.append(abs(rf["height"] - tf["height"]) / tf["height"])
             self.prof.append(rf["cross_section"]["shape"] == tf["profile"]["shape"])
+            self.soft_tp += is_soft(tf)
+            for tb, rb in match_blends(tf.get("blends", []), rf.get("blends") or []):
+                self.blends_matched += 1
+                self.blend_err.append(abs(rb.get("size", 0.0) - tb["size"]) / tb["size"])
+            if tf.get("draft_deg") is not None and rf.get("draft_deg") is not None:
+                self.draft_err.append(abs(rf["draft_deg"] - tf["draft_deg"]))
 
     def row(self):
         p = self.tp / self.n_rep if self.n_rep else 0.0
@@ -123,6 +170,18 @@ class Stats:
             "time_s": statistics.mean(self.times) if self.times else float("nan"),
         }
 
+    def soft_row(self):
+        return {
+            "soft_true": self.soft_true,
+            "soft_recall": self.soft_tp / self.soft_true if self.soft_true else float("nan"),
+            "blends_true": self.blends_true,
+            "blends_reported": self.blends_rep if self.blends_reported else None,
+            "blends_matched": self.blends_matched,
+            "blend_size_rel_med": pct(self.blend_err, 0.5),
+            "draft_n": len(self.draft_err),
+            "draft_deg_med": pct(self.draft_err, 0.5),
+        }
+
 
 HEADER = (
     f"{'family':<12} {'variant':<9} {'parts':>5} {'true':>5} {'rep':>5} {'P':>6} {'R':>6} "
@@ -136,6 +195,21 @@ def fmt(family, variant, r):
         f"{r['precision']:>6.3f} {r['recall']:>6.3f} {r['f1']:>6.3f} {r['dir_med']:>7.3f} "
         f"{r['dir_p95']:>7.3f} {100 * r['h_med']:>7.2f} {100 * r['h_p95']:>7.2f} "
         f"{r['profile']:>6.3f} {r['time_s']:>7.3f}"
+    )
+
+
+SOFT_HEADER = (
+    f"{'family':<12} {'variant':<9} {'parts':>5} {'softT':>5} {'softR':>6} {'tBl':>5} {'rBl':>5} "
+    f"{'mBl':>5} {'bsz50%':>7} {'nDr':>5} {'dr50':>7}"
+)
+
+
+def fmt_soft(family, variant, parts, r):
+    rb = "-" if r["blends_reported"] is None else str(r["blends_reported"])
+    return (
+        f"{family:<12} {variant:<9} {parts:>5} {r['soft_true']:>5} {r['soft_recall']:>6.3f} "
+        f"{r['blends_true']:>5} {rb:>5} {r['blends_matched']:>5} "
+        f"{100 * r['blend_size_rel_med']:>7.2f} {r['draft_n']:>5} {r['draft_deg_med']:>7.3f}"
     )
 
 
@@ -170,15 +244,27 @@ def main():
     by = defaultdict(Stats)
     by_variant = defaultdict(Stats)
     total = Stats()
+    # Groups (family, variant) with blends or drafts in their truth get the second table.
+    soft_groups = {(t["family"], t["variant"]) for t, _ in jobs if any(is_soft(f) for f in t["features"])}
+    soft_variant = defaultdict(Stats)
+    soft_total = Stats()
     for (t, mesh), (rep, dt, err) in zip(jobs, results):
         if rep is None:
             print(f"FAILED {mesh}: {err}", file=sys.stderr)
-        for s in (by[(t["family"], t["variant"])], by_variant[t["variant"]], total):
+        group = (t["family"], t["variant"])
+        for s in (by[group], by_variant[t["variant"]], total):
             s.add(rep, t, dt)
+        if group in soft_groups:
+            for s in (soft_variant[t["variant"]], soft_total):
+                s.add(rep, t, dt)
         if a.verbose and rep is not None:
             m = match(rep, t)
             if len(m) != len(t["features"]) or len(m) != len(rep["features"]):
                 print(f"  {mesh}: {len(t['features'])} true, {len(rep['features'])} reported, {len(m)} matched")
+            for tf, rf, _ in m:
+                if is_soft(tf) or rf.get("blends") or rf.get("draft_deg"):
+                    print(f"  {mesh}: feature {tf['id']}: blends {tf.get('blends')} reported "
+                          f"{rf.get('blends')}, draft {tf.get('draft_deg')} reported {rf.get('draft_deg')}")
     print(HEADER)
     table = []
     for (fam, var), s in sorted(by.items()):
@@ -195,6 +281,21 @@ def main():
     r = total.row()
     table.append({"family": "ALL", "variant": "ALL", **r})
     print(fmt("ALL", "ALL", r))
+    if soft_groups:
+        print()
+        print("blends and drafts (groups whose truth has them)")
+        print(SOFT_HEADER)
+        for row in table:
+            if (row["family"], row["variant"]) in soft_groups:
+                sr = by[(row["family"], row["variant"])].soft_row()
+                row.update(sr)
+                print(fmt_soft(row["family"], row["variant"], row["parts"], sr))
+        print("-" * len(SOFT_HEADER))
+        for var, s in sorted(soft_variant.items()):
+            table.append({"family": "SOFT", "variant": var, **s.row(), **s.soft_row()})
+            print(fmt_soft("ALL", var, len(s.times), s.soft_row()))
+        table.append({"family": "SOFT", "variant": "ALL", **soft_total.row(), **soft_total.soft_row()})
+        print(fmt_soft("ALL", "ALL", len(soft_total.times), soft_total.soft_row()))
     if a.json:
         with open(a.json, "w") as f:
             json.dump(table, f, indent=1)
