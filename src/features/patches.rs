@@ -113,12 +113,26 @@ impl Patches {
         for (a, (_, b)) in best {
             merge_into[a as usize] = b;
         }
-        // 3. Number the patches by their smallest triangle and measure them.
+        for l in label.iter_mut() {
+            *l = merge_into[*l as usize];
+        }
+        // 3. Planar faces inside curved patches: where a fillet or a soft chamfer joins a
+        // face to its neighbours without a sharp edge, the three grow into one curved patch and
+        // the face is lost as a host. The flat parts of such a patch become faces of their own.
+        let n_labels = split_flat_parts(
+            mesh,
+            &halfedges,
+            &normals,
+            &mut label,
+            n_labels,
+            planar_tolerance_deg,
+        );
+        // 4. Number the patches by their smallest triangle and measure them.
         let mut renumber = vec![u32::MAX; n_labels as usize];
         let mut of_triangle = vec![0u32; nf];
         let mut members: Vec<Vec<u32>> = Vec::new();
         for f in 0..nf {
-            let l = merge_into[label[f] as usize] as usize;
+            let l = label[f] as usize;
             if renumber[l] == u32::MAX {
                 renumber[l] = members.len() as u32;
                 members.push(Vec::new());
@@ -128,22 +142,7 @@ impl Patches {
         }
         let mut patches = Vec::with_capacity(members.len());
         for tris in members {
-            let mut nsum = [0.0; 3];
-            let mut area = 0.0;
-            for &f in &tris {
-                let a = mesh.face_area(f as usize);
-                area += a;
-                nsum = add(nsum, scale(normals[f as usize], a));
-            }
-            let normal = normalize(nsum);
-            // Planar when 98% of the area has its normal within the tolerance: a few sliver
-            // triangles of a noisy scan tilt far more than the face does.
-            let off_plane: f64 = tris
-                .iter()
-                .filter(|&&f| dot(normals[f as usize], normal) <= cos_planar)
-                .map(|&f| mesh.face_area(f as usize))
-                .sum();
-            let planar = off_plane <= 0.02 * area;
+            let (planar, normal, area) = planarity(mesh, &normals, &tris, cos_planar);
             let mut seen = std::collections::BTreeSet::new();
             for &f in &tris {
                 for &v in &mesh.triangles[f as usize] {
@@ -176,6 +175,224 @@ impl Patches {
         let t = self.halfedges.twin[h as usize];
         t == NO_TWIN || self.of_triangle[(h / 3) as usize] != self.of_triangle[(t / 3) as usize]
     }
+}
+
+/// Whether the triangles `tris` (with unit `normals`) lie on one plane: the normals of 98% of
+/// their area are within `cos_planar` of the area-weighted mean normal (a few sliver triangles
+/// of a noisy scan tilt far more than the face does). Returns the mean normal too.
+fn planarity(
+    mesh: &Mesh,
+    normals: &[[f64; 3]],
+    tris: &[u32],
+    cos_planar: f64,
+) -> (bool, [f64; 3], f64) {
+    let mut nsum = [0.0; 3];
+    let mut area = 0.0;
+    for &f in tris {
+        let a = mesh.face_area(f as usize);
+        area += a;
+        nsum = add(nsum, scale(normals[f as usize], a));
+    }
+    let normal = normalize(nsum);
+    let off_plane: f64 = tris
+        .iter()
+        .filter(|&&f| dot(normals[f as usize], normal) <= cos_planar)
+        .map(|&f| mesh.face_area(f as usize))
+        .sum();
+    (off_plane <= 0.02 * area, normal, area)
+}
+
+/// Splits every non-planar patch of `label` into its flat parts and the curved rest; returns
+/// the new number of labels.
+///
+/// A flat part grows from a seed triangle whose normal is within a third of the planar
+/// tolerance of all its neighbours' (so no seed lies on a fillet or a cylinder, whose normals
+/// turn from triangle to triangle), flattest and largest seeds first, over the triangles of the
+/// same patch whose normal is within the planar tolerance of the part's mean. A part is kept when it
+/// holds at least 1e-3 of the mesh's area; the curved rest is split into connected pieces,
+/// and a piece that touches a single flat part joins it when it is a sliver (at most 4
+/// triangles below 1e-4 of the area) or a bump of noise (all its vertices within four times
+/// the part's RMS distance to its plane). Measured on the noisy fillet fixtures (0.05 mm noise
+/// on a 2 mm mesh): without the bump rule, the flat host faces keep holes of 3 to 18 vertices
+/// that read as features of height 0 to 0.008 mm.
+fn split_flat_parts(
+    mesh: &Mesh,
+    halfedges: &Halfedges,
+    normals: &[[f64; 3]],
+    label: &mut [u32],
+    n_labels: u32,
+    planar_tolerance_deg: f64,
+) -> u32 {
+    let nf = mesh.n_faces();
+    let cos_planar = planar_tolerance_deg.to_radians().cos();
+    let cos_seed = (planar_tolerance_deg / 3.0).to_radians().cos();
+    let total_area = mesh.area();
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); n_labels as usize];
+    for f in 0..nf {
+        members[label[f] as usize].push(f as u32);
+    }
+    let neighbours = |f: u32| {
+        (0..3).filter_map(move |k| {
+            let t = halfedges.twin[(3 * f + k) as usize];
+            (t != NO_TWIN).then_some(t / 3)
+        })
+    };
+    let mut next_label = n_labels;
+    const UNSET: u32 = u32::MAX;
+    let mut part = vec![UNSET; nf];
+    for (l, tris) in members.iter().enumerate() {
+        let l = l as u32;
+        if tris.is_empty() || planarity(mesh, normals, tris, cos_planar).0 {
+            continue;
+        }
+        // Seeds: triangles as flat as their neighbours, largest first.
+        let mut seeds: Vec<u32> = tris
+            .iter()
+            .copied()
+            .filter(|&f| {
+                neighbours(f)
+                    .filter(|&g| label[g as usize] == l)
+                    .all(|g| dot(normals[f as usize], normals[g as usize]) > cos_seed)
+            })
+            .collect();
+        seeds.sort_by(|&a, &b| {
+            mesh.face_area(b as usize)
+                .total_cmp(&mesh.face_area(a as usize))
+                .then(a.cmp(&b))
+        });
+        let mut flat_labels = Vec::new();
+        let mut tried = vec![false; nf];
+        for &seed in &seeds {
+            if part[seed as usize] != UNSET || tried[seed as usize] {
+                continue;
+            }
+            // Against the area-weighted mean normal of the part grown so far, which noise on
+            // the seed's own normal does not tilt (a seed's tilt of a few degrees would
+            // otherwise cut a noisy face into pieces).
+            let mut nsum = scale(normals[seed as usize], mesh.face_area(seed as usize));
+            let mut region = vec![seed];
+            tried[seed as usize] = true;
+            let mut i = 0;
+            while i < region.len() {
+                let f = region[i];
+                i += 1;
+                let n0 = normalize(nsum);
+                for g in neighbours(f) {
+                    let gi = g as usize;
+                    if label[gi] == l
+                        && part[gi] == UNSET
+                        && !tried[gi]
+                        && dot(normals[gi], n0) > cos_planar
+                    {
+                        tried[gi] = true;
+                        region.push(g);
+                        nsum = add(nsum, scale(normals[gi], mesh.face_area(gi)));
+                    }
+                }
+            }
+            let area: f64 = region.iter().map(|&f| mesh.face_area(f as usize)).sum();
+            if area >= 1e-3 * total_area {
+                for &f in &region {
+                    part[f as usize] = next_label;
+                }
+                flat_labels.push(next_label);
+                next_label += 1;
+            } else {
+                // Not a face: its triangles may still join a later seed's face.
+                for &f in &region {
+                    tried[f as usize] = false;
+                }
+                tried[seed as usize] = true;
+            }
+        }
+        if flat_labels.is_empty() {
+            continue;
+        }
+        // The curved rest, by connected pieces.
+        let mut pieces: Vec<Vec<u32>> = Vec::new();
+        for &f in tris {
+            if part[f as usize] != UNSET {
+                continue;
+            }
+            part[f as usize] = next_label;
+            let mut piece = vec![f];
+            let mut i = 0;
+            while i < piece.len() {
+                let h = piece[i];
+                i += 1;
+                for g in neighbours(h) {
+                    if label[g as usize] == l && part[g as usize] == UNSET {
+                        part[g as usize] = next_label;
+                        piece.push(g);
+                    }
+                }
+            }
+            pieces.push(piece);
+            next_label += 1;
+        }
+        // Each flat part's plane and the RMS distance of its vertices to it (its noise).
+        let planes: Vec<([f64; 3], f64, f64)> = flat_labels
+            .iter()
+            .map(|&fl| {
+                let tris: Vec<u32> = tris
+                    .iter()
+                    .copied()
+                    .filter(|&f| part[f as usize] == fl)
+                    .collect();
+                let (_, n, _) = planarity(mesh, normals, &tris, cos_planar);
+                let verts = vertices_of(mesh, &tris);
+                let d: Vec<f64> = verts
+                    .iter()
+                    .map(|&v| dot(n, mesh.positions[v as usize]))
+                    .collect();
+                let mean = d.iter().sum::<f64>() / d.len() as f64;
+                let rms = (d.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / d.len() as f64)
+                    .sqrt();
+                (n, mean, rms)
+            })
+            .collect();
+        let diag = mesh.bbox().map_or(1.0, |b| b.diagonal());
+        for piece in &pieces {
+            let mut touching: Vec<u32> = piece
+                .iter()
+                .flat_map(|&f| neighbours(f))
+                .map(|g| part[g as usize])
+                .filter(|&p| p != UNSET && flat_labels.contains(&p))
+                .collect();
+            touching.sort_unstable();
+            touching.dedup();
+            let [only] = touching[..] else { continue };
+            let area: f64 = piece.iter().map(|&f| mesh.face_area(f as usize)).sum();
+            let sliver = piece.len() <= 4 && area < 1e-4 * total_area;
+            // A bump of noise in the face: every vertex within four times the face's own
+            // noise (and 1e-6 of the part's size) of its plane.
+            let (n, d0, rms) = planes[flat_labels.iter().position(|&x| x == only).unwrap()];
+            let tol = (4.0 * rms).max(1e-6 * diag);
+            let in_plane = vertices_of(mesh, piece)
+                .iter()
+                .all(|&v| (dot(n, mesh.positions[v as usize]) - d0).abs() <= tol);
+            if sliver || in_plane {
+                for &f in piece {
+                    part[f as usize] = only;
+                }
+            }
+        }
+        for &f in tris {
+            label[f as usize] = part[f as usize];
+        }
+    }
+    next_label
+}
+
+/// The vertices of `tris`, ascending.
+fn vertices_of(mesh: &Mesh, tris: &[u32]) -> Vec<u32> {
+    let mut v: Vec<u32> = tris
+        .iter()
+        .flat_map(|&f| mesh.triangles[f as usize])
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
 }
 
 /// Face normals after `iterations` rounds of a bilateral filter: each becomes the
