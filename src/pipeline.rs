@@ -341,8 +341,8 @@ fn to_report_feature(
             axis: None,
             radius: None,
         }),
-        draft_deg: None,
-        blends: None,
+        draft_deg: f.draft_deg,
+        blends: f.blends,
         // An index into the rim features for now; `sort_features` makes it an id.
         parent: f.parent,
     }

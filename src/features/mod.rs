@@ -26,6 +26,7 @@ pub mod paper;
 pub mod patches;
 pub mod profile;
 pub mod rims;
+pub mod section;
 
 use crate::geom::{dot, normalize, sub};
 use crate::mesh::Mesh;

@@ -207,8 +207,8 @@ fn planarity(
 ///
 /// A flat part grows from a seed triangle whose normal is within a third of the planar
 /// tolerance of all its neighbours' (so no seed lies on a fillet or a cylinder, whose normals
-/// turn from triangle to triangle), flattest and largest seeds first, over the triangles of the
-/// same patch whose normal is within the planar tolerance of the part's mean. A part is kept when it
+/// turn from triangle to triangle), largest seeds first, over the triangles of the same patch
+/// whose normal is within the growth tolerance of the part's mean (see below). A part is kept when it
 /// holds at least 1e-3 of the mesh's area; the curved rest is split into connected pieces,
 /// and a piece that touches a single flat part joins it when it is a sliver (at most 4
 /// triangles below 1e-4 of the area) or a bump of noise (all its vertices within four times
@@ -226,11 +226,41 @@ fn split_flat_parts(
     let nf = mesh.n_faces();
     let cos_planar = planar_tolerance_deg.to_radians().cos();
     let cos_seed = (planar_tolerance_deg / 3.0).to_radians().cos();
-    let total_area = mesh.area();
     let mut members: Vec<Vec<u32>> = vec![Vec::new(); n_labels as usize];
     for f in 0..nf {
         members[label[f] as usize].push(f as u32);
     }
+    // How far the raw normals of this mesh's planar faces stray from their face's: the
+    // area-weighted RMS angle (0 on a CAD tessellation, a few degrees on a noisy scan). A flat
+    // part grows over the triangles whose raw normal is within three times that of its mean,
+    // at least 2 degrees and at most the planar tolerance. Raw normals, because the filtered
+    // ones blur a face into its fillet: on the raw r3 fillet fixture (facets of 15 degrees)
+    // the filtered first facet is within 2 degrees of the face, which then ends 0.67 mm inside
+    // the tangent line; on the 2 mm mesh the face's last triangles tilt and it ends 0.9 mm
+    // outside it.
+    let raw: Vec<[f64; 3]> = (0..nf).map(|f| mesh.face_normal(f)).collect();
+    let (mut sq, mut wsum) = (0.0, 0.0);
+    for tris in &members {
+        let (planar, _, _) = planarity(mesh, normals, tris, cos_planar);
+        if !planar {
+            continue;
+        }
+        let (_, n, _) = planarity(mesh, &raw, tris, cos_planar);
+        for &f in tris {
+            let a = mesh.face_area(f as usize);
+            let c = dot(raw[f as usize], n).clamp(-1.0, 1.0);
+            sq += a * c.acos().powi(2);
+            wsum += a;
+        }
+    }
+    let spread_deg = if wsum > 0.0 {
+        (sq / wsum).sqrt().to_degrees()
+    } else {
+        planar_tolerance_deg
+    };
+    let grow_deg = (3.0 * spread_deg).clamp(2.0, planar_tolerance_deg);
+    let cos_grow = grow_deg.to_radians().cos();
+    let total_area = mesh.area();
     let neighbours = |f: u32| {
         (0..3).filter_map(move |k| {
             let t = halfedges.twin[(3 * f + k) as usize];
@@ -269,7 +299,7 @@ fn split_flat_parts(
             // Against the area-weighted mean normal of the part grown so far, which noise on
             // the seed's own normal does not tilt (a seed's tilt of a few degrees would
             // otherwise cut a noisy face into pieces).
-            let mut nsum = scale(normals[seed as usize], mesh.face_area(seed as usize));
+            let mut nsum = scale(raw[seed as usize], mesh.face_area(seed as usize));
             let mut region = vec![seed];
             tried[seed as usize] = true;
             let mut i = 0;
@@ -282,11 +312,11 @@ fn split_flat_parts(
                     if label[gi] == l
                         && part[gi] == UNSET
                         && !tried[gi]
-                        && dot(normals[gi], n0) > cos_planar
+                        && dot(raw[gi], n0) > cos_grow
                     {
                         tried[gi] = true;
                         region.push(g);
-                        nsum = add(nsum, scale(normals[gi], mesh.face_area(gi)));
+                        nsum = add(nsum, scale(raw[gi], mesh.face_area(gi)));
                     }
                 }
             }

@@ -11,6 +11,7 @@
 use super::FeatureParams;
 use super::patches::{NO_TWIN, Patches, endpoints, opposite};
 use super::profile::{self, Profile};
+use super::section::{self, FeatureShape, cap_measures};
 use crate::geom::plane_basis;
 use crate::geom::{dot, norm, scale, sub};
 use crate::mesh::Mesh;
@@ -43,6 +44,11 @@ pub struct RimFeature {
     pub rim_agreement: f64,
     /// The planar patch the feature stands on or is cut into.
     pub host_patch: u32,
+    /// Wall taper in degrees (positive: narrowing toward tip or floor; 0 below
+    /// [`DRAFT_DEG`]), when the sections could be read.
+    pub draft_deg: Option<f64>,
+    /// Fillets and chamfers read from the sections, when they could be read.
+    pub blends: Option<Vec<crate::report::Blend>>,
     /// Index (in the list [`find`] returns) of the feature whose region holds this one's host
     /// face: a counterbore for the hole in its floor, a boss for the boss on its tip.
     pub parent: Option<usize>,
@@ -170,14 +176,14 @@ pub fn find(
             FeatureKind::Pocket => through_partner(patches, &loops, &region.touched, n),
             _ => None,
         };
-        let height = match through_host {
+        let (height, cap) = match through_host {
             Some(o) => {
                 let qp: Vec<f64> = loops[o]
                     .halfedges
                     .iter()
                     .map(|&h| dot(n, mesh.positions[endpoints(mesh, h).0 as usize]))
                     .collect();
-                (d0 - qp.iter().sum::<f64>() / qp.len() as f64).abs()
+                ((d0 - qp.iter().sum::<f64>() / qp.len() as f64).abs(), None)
             }
             None => cap_height(mesh, patches, &region.triangles, n, d0, kind, &offsets),
         };
@@ -189,7 +195,50 @@ pub fn find(
         if !seen.insert(region.triangles.clone()) {
             continue;
         }
-        let (profile, base_point) = rim_profile(&rim_pts, n, d0);
+        let (mut profile, base_point) = rim_profile(&rim_pts, n, d0);
+        // The walls, from sections parallel to the host. A cap with a feature of its own (a
+        // boss on the tip, a hole in the floor) is not a whole face: no top or floor blend is
+        // read from it.
+        let rim2 = plane_points(&rim_pts, n);
+        let shape = FeatureShape {
+            triangles: &region.triangles,
+            n,
+            d0,
+            sign: if kind == FeatureKind::Protrusion {
+                1.0
+            } else {
+                -1.0
+            },
+            height,
+            rim: (profile::area_centroid(&rim2).0.abs(), perimeter(&rim2)),
+            cap: cap
+                .filter(|&c| !loops.iter().any(|l| l.patch == c))
+                .map(|c| cap_measures(mesh, &patches.patches[c as usize].triangles, n)),
+            through: through_host.is_some(),
+        };
+        let walls = section::walls(mesh, &shape);
+        let mut outline = rim_pts;
+        if let Some(w) = &walls {
+            // Where the walls are blended or drafted the rim is not the profile: the profile
+            // is the section at mid-height (report-v1), classified as the rim would be.
+            if !w.blends.is_empty() || w.draft_deg.abs() > DRAFT_DEG {
+                profile = profile::classify(&w.mid.outline);
+                let (u, v) = plane_basis(n);
+                let d = d0 + shape.sign * 0.5 * height;
+                outline = w
+                    .mid
+                    .outline
+                    .iter()
+                    .map(|q| {
+                        let mut p = scale(n, d);
+                        for k in 0..3 {
+                            p[k] += q[0] * u[k] + q[1] * v[k];
+                        }
+                        p
+                    })
+                    .collect();
+            }
+        }
         found.push(RimFeature {
             kind,
             through: through_host.is_some(),
@@ -197,7 +246,15 @@ pub fn find(
             height,
             base_point,
             profile,
-            outline: rim_pts,
+            draft_deg: walls.as_ref().map(|w| {
+                if w.draft_deg.abs() > DRAFT_DEG {
+                    w.draft_deg
+                } else {
+                    0.0
+                }
+            }),
+            blends: walls.map(|w| w.blends),
+            outline,
             vertices,
             triangles: region.triangles,
             rim_agreement: rim_agreement(mesh, patches, l, kind),
@@ -230,6 +287,27 @@ fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
     for (f, p) in found.iter_mut().zip(parents) {
         f.parent = p;
     }
+}
+
+/// A draft below this many degrees is reported as 0 and leaves the rim as the profile: the
+/// sections of straight walls on the noisy fixtures (0.05 mm noise) tilt by up to about 0.3
+/// degrees.
+pub const DRAFT_DEG: f64 = 0.5;
+
+/// `points` in the plane normal to `n`, in its canonical basis.
+fn plane_points(points: &[[f64; 3]], n: [f64; 3]) -> Vec<[f64; 2]> {
+    let (u, v) = plane_basis(n);
+    points.iter().map(|&p| [dot(p, u), dot(p, v)]).collect()
+}
+
+/// Length of a closed polygon.
+fn perimeter(p: &[[f64; 2]]) -> f64 {
+    (0..p.len())
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % p.len()]);
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+        })
+        .sum()
 }
 
 /// Every rim halfedge and its twin, with the index of its loop: the floods stop there.
@@ -398,7 +476,7 @@ pub fn canonical(n: [f64; 3]) -> bool {
 
 /// Height of a feature: the distance from the host plane to its cap, the planar face of the
 /// region parallel to the host and farthest from it (averaged over the cap's vertices, which is
-/// robust to vertex noise); without such a cap, the farthest vertex.
+/// robust to vertex noise), with that face; without such a cap, the farthest vertex.
 fn cap_height(
     mesh: &Mesh,
     patches: &Patches,
@@ -407,7 +485,7 @@ fn cap_height(
     d0: f64,
     kind: FeatureKind,
     offsets: &[f64],
-) -> f64 {
+) -> (f64, Option<u32>) {
     let sign = if kind == FeatureKind::Protrusion {
         1.0
     } else {
@@ -420,7 +498,7 @@ fn cap_height(
         let e = by_patch.entry(p).or_insert((0.0, 0));
         e.1 += 1;
     }
-    let mut best: Option<f64> = None;
+    let mut best: Option<(f64, u32)> = None;
     for (&p, &(_, count)) in &by_patch {
         let patch = &patches.patches[p as usize];
         // The cap must be wholly inside the region, planar and parallel to the host.
@@ -439,11 +517,14 @@ fn cap_height(
             .map(|&v| sign * (dot(n, mesh.positions[v as usize]) - d0))
             .sum::<f64>()
             / vs.len() as f64;
-        if best.is_none_or(|b| h > b) {
-            best = Some(h);
+        if best.is_none_or(|(b, _)| h > b) {
+            best = Some((h, p));
         }
     }
-    best.unwrap_or_else(|| offsets.iter().map(|o| sign * o).fold(0.0, f64::max))
+    match best {
+        Some((h, p)) => (h, Some(p)),
+        None => (offsets.iter().map(|o| sign * o).fold(0.0, f64::max), None),
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,299 @@
+//! Sections of a feature by planes parallel to its host, and what they tell: the profile at
+//! mid-height, the wall's draft, and the blends (fillets, chamfers) at its base, rim, top or
+//! floor.
+//!
+//! The rim of a feature lies where its host face ends, which for a blended edge is the blend's
+//! far tangent line, not the wall: the rim polygon of an r8 boss with an r3 base fillet is an
+//! r11 circle. So the walls are read from sections instead. Each section through the feature's
+//! triangles at height `h` above the host (depth for a pocket) is a closed polygon of area
+//! `A(h)` and perimeter `P(h)`; two sections of one wall differ by an *offset* `delta` (the
+//! distance the outline moved outward), which for the offset curves of a convex outline
+//! satisfies `A' = A + P delta + pi delta^2`, exact for a circle and within 2% of `delta` for
+//! the mitred corners of the rectangles here.
+//! - Draft: offsets at 35% and 65% of the height give the wall's slope, `atan(d delta / d h)`.
+//! - Base (boss) or rim (pocket) blend: the rim's offset beyond the wall extrapolated to the
+//!   host plane, `s`. A fillet of radius `r` between perpendicular faces gives `s = r`, a
+//!   45-degree chamfer of leg `c` gives `s = c`. The section at `s / 2` tells them apart: the
+//!   excess offset there is `s / 2` for a chamfer and `s (1 - cos 30)`, 0.13 s, for a fillet.
+//! - Top (boss) or floor (pocket) blend: the same between the cap face (its area and perimeter)
+//!   and the wall extrapolated to the cap's height.
+
+use crate::geom::{dot, norm, sub};
+use crate::mesh::Mesh;
+use crate::report::{Blend, BlendEdge, BlendKind};
+
+/// One section: its outline (closed, in plane coordinates), area and perimeter.
+#[derive(Debug, Clone)]
+pub struct Section {
+    /// The largest closed loop of the section, in the plane's `(u, v)` coordinates.
+    pub outline: Vec<[f64; 2]>,
+    /// Area enclosed by all the section's loops, squared mesh units (absolute).
+    pub area: f64,
+    /// Total length of the section, mesh units.
+    pub perimeter: f64,
+}
+
+/// The section of `triangles` by the plane `dot(n, p) = d`, with `(u, v)` the in-plane basis.
+/// `None` when the plane cuts no triangle or no loop closes.
+pub fn section(
+    mesh: &Mesh,
+    triangles: &[u32],
+    n: [f64; 3],
+    d: f64,
+    (u, v): ([f64; 3], [f64; 3]),
+) -> Option<Section> {
+    use std::collections::HashMap;
+    // A vertex on the plane counts as above it, so every crossing edge has one end strictly
+    // below: each cut triangle yields one segment between two edge crossings.
+    let side = |p: [f64; 3]| dot(n, p) - d;
+    let key = |a: u32, b: u32| (a.min(b), a.max(b));
+    let cross = |a: u32, b: u32| -> [f64; 2] {
+        let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+        let (sa, sb) = (side(pa), side(pb));
+        let t = sa / (sa - sb);
+        let p = [
+            pa[0] + t * (pb[0] - pa[0]),
+            pa[1] + t * (pb[1] - pa[1]),
+            pa[2] + t * (pb[2] - pa[2]),
+        ];
+        [dot(p, u), dot(p, v)]
+    };
+    // Segments oriented as (entering edge, leaving edge) so that loops run one way.
+    let mut next: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
+    let mut point: HashMap<(u32, u32), [f64; 2]> = HashMap::new();
+    let (mut area2, mut perimeter) = (0.0, 0.0);
+    for &f in triangles {
+        let t = mesh.triangles[f as usize];
+        let below = t.map(|x| side(mesh.positions[x as usize]) < 0.0);
+        let mut exits = Vec::with_capacity(2);
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if below[k] != below[(k + 1) % 3] {
+                // Walking the triangle counter-clockwise, the edge going from below to above
+                // is where the section leaves it, the other where it enters.
+                exits.push((key(a, b), below[k]));
+            }
+        }
+        if exits.len() != 2 {
+            continue;
+        }
+        let (from, to) = if exits[0].1 {
+            (exits[1].0, exits[0].0)
+        } else {
+            (exits[0].0, exits[1].0)
+        };
+        let pf = *point.entry(from).or_insert_with(|| cross(from.0, from.1));
+        let pt = *point.entry(to).or_insert_with(|| cross(to.0, to.1));
+        area2 += pf[0] * pt[1] - pt[0] * pf[1];
+        perimeter += ((pt[0] - pf[0]).powi(2) + (pt[1] - pf[1]).powi(2)).sqrt();
+        next.insert(from, to);
+    }
+    // Chain the segments; keep the longest closed loop as the outline.
+    let mut best: Vec<[f64; 2]> = Vec::new();
+    let mut used = std::collections::HashSet::new();
+    let mut starts: Vec<(u32, u32)> = next.keys().copied().collect();
+    starts.sort_unstable();
+    for s in starts {
+        if used.contains(&s) {
+            continue;
+        }
+        let mut lp = Vec::new();
+        let mut cur = s;
+        let closed = loop {
+            if !used.insert(cur) {
+                break cur == s;
+            }
+            lp.push(point[&cur]);
+            match next.get(&cur) {
+                Some(&n) => cur = n,
+                None => break false,
+            }
+        };
+        if closed && lp.len() >= 3 && lp.len() > best.len() {
+            best = lp;
+        }
+    }
+    if best.is_empty() {
+        return None;
+    }
+    Some(Section {
+        outline: best,
+        area: 0.5 * area2.abs(),
+        perimeter,
+    })
+}
+
+/// The outward offset that takes an outline of perimeter `p` and area `a` to area `a2`:
+/// the root of `pi delta^2 + p delta = a2 - a` (negative when `a2 < a`).
+pub fn offset(a: f64, p: f64, a2: f64) -> f64 {
+    let disc = p * p + 4.0 * std::f64::consts::PI * (a2 - a);
+    if disc <= 0.0 {
+        return -p / (2.0 * std::f64::consts::PI);
+    }
+    (disc.sqrt() - p) / (2.0 * std::f64::consts::PI)
+}
+
+/// What the sections of a feature show.
+#[derive(Debug, Clone)]
+pub struct Walls {
+    /// The section at mid-height.
+    pub mid: Section,
+    /// Wall taper in degrees, positive when the feature narrows toward its tip or floor.
+    pub draft_deg: f64,
+    /// Blends found at the base or rim and at the top or floor.
+    pub blends: Vec<Blend>,
+}
+
+/// Where a feature is: its triangles, host plane (`n`, offset `d0`), which way it goes from
+/// the host (`sign` +1 for a protrusion, -1 for a pocket), its height, the rim polygon's area
+/// and perimeter, and its cap face's area and perimeter (tip or floor) when it has one.
+pub struct FeatureShape<'a> {
+    /// The feature's triangles.
+    pub triangles: &'a [u32],
+    /// The host's unit normal.
+    pub n: [f64; 3],
+    /// The host plane's offset, `dot(n, p)`.
+    pub d0: f64,
+    /// +1 for a protrusion (above the host), -1 for a pocket (below).
+    pub sign: f64,
+    /// Height or depth, mesh units.
+    pub height: f64,
+    /// Area and perimeter of the rim polygon.
+    pub rim: (f64, f64),
+    /// Area and perimeter of the cap (tip or floor face), if any.
+    pub cap: Option<(f64, f64)>,
+    /// Whether the feature is a through hole (no floor).
+    pub through: bool,
+}
+
+/// Reads draft and blends from the sections of a feature. `None` when a section at 35%, 50%
+/// or 65% of the height has no closed outline (a feature too short for its mesh).
+pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
+    let basis = crate::geom::plane_basis(f.n);
+    let at = |h: f64| section(mesh, f.triangles, f.n, f.d0 + f.sign * h, basis);
+    let h = f.height;
+    let mid = at(0.5 * h)?;
+    let lo = at(0.35 * h)?;
+    let hi = at(0.65 * h)?;
+    let (am, pm) = (mid.area, mid.perimeter);
+    // Offset of the wall at height x from the mid section, linear in x.
+    let slope = (offset(am, pm, lo.area) - offset(am, pm, hi.area)) / (0.3 * h);
+    let wall_at = |x: f64| slope * (0.5 * h - x);
+    let draft_deg = slope.atan().to_degrees();
+    // A blend smaller than 1.5% of the section's size is below what the mesh resolves.
+    let least = 0.015 * am.sqrt();
+    let mut blends = Vec::new();
+    let mut blend = |size: f64, edge: BlendEdge, mid_height: f64, outward: f64| {
+        if size <= least || size >= 0.45 * h {
+            return;
+        }
+        // The excess offset halfway across the blend: s/2 for a chamfer, 0.13 s for a
+        // fillet; the threshold 0.3 s lies between.
+        let Some(half) = at(mid_height) else { return };
+        let excess = outward * (offset(am, pm, half.area) - wall_at(mid_height));
+        let kind = if excess > 0.3 * size {
+            BlendKind::Chamfer
+        } else {
+            BlendKind::Fillet
+        };
+        blends.push(Blend { edge, kind, size });
+    };
+    let (ar, _) = f.rim;
+    let s_base = offset(am, pm, ar) - wall_at(0.0);
+    let base_edge = if f.sign > 0.0 {
+        BlendEdge::Base
+    } else {
+        BlendEdge::Rim
+    };
+    blend(s_base, base_edge, 0.5 * s_base, 1.0);
+    if let (Some((ac, _)), false) = (f.cap, f.through) {
+        let s_top = wall_at(h) - offset(am, pm, ac);
+        let top_edge = if f.sign > 0.0 {
+            BlendEdge::Top
+        } else {
+            BlendEdge::Floor
+        };
+        blend(s_top, top_edge, h - 0.5 * s_top, -1.0);
+    }
+    Some(Walls {
+        mid,
+        draft_deg,
+        blends,
+    })
+}
+
+/// Area and perimeter of a set of triangles projected on the plane normal to `n`, the
+/// perimeter being the length of the set's border edges.
+pub fn cap_measures(mesh: &Mesh, triangles: &[u32], n: [f64; 3]) -> (f64, f64) {
+    use std::collections::HashMap;
+    let mut area = 0.0;
+    let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
+    for &f in triangles {
+        let [a, b, c] = mesh.triangles[f as usize];
+        let (pa, pb, pc) = (
+            mesh.positions[a as usize],
+            mesh.positions[b as usize],
+            mesh.positions[c as usize],
+        );
+        area += 0.5 * dot(crate::geom::cross(sub(pb, pa), sub(pc, pa)), n).abs();
+        for (x, y) in [(a, b), (b, c), (c, a)] {
+            *edges.entry((x.min(y), x.max(y))).or_insert(0) += 1;
+        }
+    }
+    let perimeter = edges
+        .iter()
+        .filter(|&(_, &k)| k == 1)
+        .map(|(&(x, y), _)| {
+            let d = sub(mesh.positions[x as usize], mesh.positions[y as usize]);
+            norm(sub(d, crate::geom::scale(n, dot(d, n))))
+        })
+        .sum();
+    (area, perimeter)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsets_of_circles_are_exact() {
+        let (r, d) = (8.0f64, 3.0);
+        let pi = std::f64::consts::PI;
+        let got = offset(pi * r * r, 2.0 * pi * r, pi * (r + d) * (r + d));
+        assert!((got - d).abs() < 1e-12, "{got}");
+        let back = offset(pi * r * r, 2.0 * pi * r, pi * (r - 1.5) * (r - 1.5));
+        assert!((back + 1.5).abs() < 1e-12, "{back}");
+    }
+
+    #[test]
+    fn a_cylinder_section_is_its_circle() {
+        // A closed cylinder of radius 5, axis z, from 0 to 10, 64 segments.
+        let m = 64;
+        let mut positions = Vec::new();
+        for z in [0.0, 10.0] {
+            for i in 0..m {
+                let a = 2.0 * std::f64::consts::PI * i as f64 / m as f64;
+                positions.push([5.0 * a.cos(), 5.0 * a.sin(), z]);
+            }
+        }
+        let mut triangles = Vec::new();
+        for i in 0..m as u32 {
+            let j = (i + 1) % m as u32;
+            triangles.push([i, j, m as u32 + j]);
+            triangles.push([i, m as u32 + j, m as u32 + i]);
+        }
+        let mesh = Mesh {
+            positions,
+            triangles,
+        };
+        let all: Vec<u32> = (0..mesh.n_faces() as u32).collect();
+        let n = [0.0, 0.0, 1.0];
+        let s = section(&mesh, &all, n, 4.0, crate::geom::plane_basis(n)).unwrap();
+        // Every vertical and every diagonal edge is cut; a diagonal's point lies on the chord
+        // of its two columns, so the section is the 64-gon.
+        assert_eq!(s.outline.len(), 2 * m);
+        let poly = 0.5 * m as f64 * 25.0 * (2.0 * std::f64::consts::PI / m as f64).sin();
+        assert!((s.area - poly).abs() < 1e-9 * poly, "{} vs {poly}", s.area);
+        assert!(section(&mesh, &all, n, 11.0, crate::geom::plane_basis(n)).is_none());
+    }
+}
