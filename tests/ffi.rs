@@ -236,7 +236,12 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                     st_report_feature_draft(r, i, &mut x, &mut known),
                     st_status::ST_OK
                 );
-                assert_eq!(known.then_some(x), f.draft_deg);
+                assert_eq!(known, f.draft_deg.is_some());
+                assert!(
+                    f.draft_deg.is_none_or(|d| same_f64(x, d)),
+                    "{x} vs {:?}",
+                    f.draft_deg
+                );
                 let blends = f.blends.clone().unwrap_or_default();
                 assert_eq!(
                     st_report_feature_blend_count(r, i, &mut count),
@@ -250,7 +255,7 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                         st_report_feature_blend(r, i, k, &mut e, &mut kd, &mut x),
                         st_status::ST_OK
                     );
-                    assert_eq!(x, b.size);
+                    assert!(same_f64(x, b.size), "{x} vs {}", b.size);
                     assert_eq!(
                         format!("{e:?}").to_lowercase(),
                         format!("st_blend_{:?}", b.edge).to_lowercase()

@@ -221,8 +221,12 @@ pub fn find(
         if let Some(w) = &walls {
             // Where the walls are blended or drafted the rim is not the profile: the profile
             // is the section at mid-height (report-v1), classified as the rim would be.
-            if !w.blends.is_empty() || w.draft_deg.abs() > DRAFT_DEG {
-                profile = profile::classify(&w.mid.outline);
+            if !w.blends.is_empty() || w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg) {
+                // Simplified to 0.5% of the section's size (0.07 mm for a 200 mm^2 boss, about
+                // the sagitta of a 2 mm chord on an r8 circle and 1.5 times the noisy
+                // fixtures' sigma): noise wiggles go, corners stay.
+                let eps = 0.005 * w.mid.area.sqrt();
+                profile = profile::classify(&section::simplify(&w.mid.outline, eps));
                 let (u, v) = plane_basis(n);
                 let d = d0 + shape.sign * 0.5 * height;
                 outline = w
@@ -247,7 +251,7 @@ pub fn find(
             base_point,
             profile,
             draft_deg: walls.as_ref().map(|w| {
-                if w.draft_deg.abs() > DRAFT_DEG {
+                if w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg) {
                     w.draft_deg
                 } else {
                     0.0
@@ -289,10 +293,12 @@ fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
     }
 }
 
-/// A draft below this many degrees is reported as 0 and leaves the rim as the profile: the
-/// sections of straight walls on the noisy fixtures (0.05 mm noise) tilt by up to about 0.3
-/// degrees.
-pub const DRAFT_DEG: f64 = 0.5;
+/// A draft below this many degrees (or below what the sections resolve, see
+/// [`section::walls`]) is reported as 0 and leaves the rim as the profile. Measured on the
+/// fixtures: straight walls read up to 0.9 degrees (the 5 mm deep r10 counterbore of the
+/// chamfer family on the 2 mm meshes, whose rings of vertices do not line up), true drafts of
+/// 2 to 10 degrees within 0.4; cast and moulded parts are drafted 1 degree and more.
+pub const DRAFT_DEG: f64 = 1.0;
 
 /// `points` in the plane normal to `n`, in its canonical basis.
 fn plane_points(points: &[[f64; 3]], n: [f64; 3]) -> Vec<[f64; 2]> {

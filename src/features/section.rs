@@ -10,7 +10,9 @@
 //! distance the outline moved outward), which for the offset curves of a convex outline
 //! satisfies `A' = A + P delta + pi delta^2`, exact for a circle and within 2% of `delta` for
 //! the mitred corners of the rectangles here.
-//! - Draft: offsets at 35% and 65% of the height give the wall's slope, `atan(d delta / d h)`.
+//! - Draft: offsets at 9 heights from 30% to 70% of the height, fitted by a line, give the
+//!   wall's slope, `atan(d delta / d h)`; three times the slope's standard error is the least
+//!   draft reported.
 //! - Base (boss) or rim (pocket) blend: the rim's offset beyond the wall extrapolated to the
 //!   host plane, `s`. A fillet of radius `r` between perpendicular faces gives `s = r`, a
 //!   45-degree chamfer of leg `c` gives `s = c`. The section at `s / 2` tells them apart: the
@@ -123,6 +125,48 @@ pub fn section(
     })
 }
 
+/// The closed polygon `p` simplified by Douglas-Peucker to within `eps`: a section crosses
+/// every edge of the mesh, so on a noisy mesh its points wiggle by the noise between the
+/// corners; the simplified polygon keeps the corners and the straight runs between them.
+pub fn simplify(p: &[[f64; 2]], eps: f64) -> Vec<[f64; 2]> {
+    let n = p.len();
+    if n < 4 {
+        return p.to_vec();
+    }
+    let dist2 = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+    // Split the closed polygon at its first point and the point farthest from it.
+    let far = (1..n)
+        .max_by(|&i, &j| dist2(p[0], p[i]).total_cmp(&dist2(p[0], p[j])))
+        .unwrap_or(n / 2);
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[far] = true;
+    let mut stack = vec![(0usize, far), (far, n)];
+    while let Some((i, j)) = stack.pop() {
+        let (a, b) = (p[i], p[j % n]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let l = (dx * dx + dy * dy).sqrt();
+        let mut best = (0.0, i);
+        for k in i + 1..j {
+            let q = p[k];
+            let d = if l > 0.0 {
+                ((q[0] - a[0]) * dy - (q[1] - a[1]) * dx).abs() / l
+            } else {
+                dist2(q, a).sqrt()
+            };
+            if d > best.0 {
+                best = (d, k);
+            }
+        }
+        if best.0 > eps {
+            keep[best.1] = true;
+            stack.push((i, best.1));
+            stack.push((best.1, j));
+        }
+    }
+    (0..n).filter(|&i| keep[i]).map(|i| p[i]).collect()
+}
+
 /// The outward offset that takes an outline of perimeter `p` and area `a` to area `a2`:
 /// the root of `pi delta^2 + p delta = a2 - a` (negative when `a2 < a`).
 pub fn offset(a: f64, p: f64, a2: f64) -> f64 {
@@ -140,6 +184,9 @@ pub struct Walls {
     pub mid: Section,
     /// Wall taper in degrees, positive when the feature narrows toward its tip or floor.
     pub draft_deg: f64,
+    /// The smallest taper the sections resolve, in degrees: three standard errors of the
+    /// fitted slope (see [`walls`]).
+    pub resolution_deg: f64,
     /// Blends found at the base or rim and at the top or floor.
     pub blends: Vec<Blend>,
 }
@@ -166,20 +213,48 @@ pub struct FeatureShape<'a> {
     pub through: bool,
 }
 
-/// Reads draft and blends from the sections of a feature. `None` when a section at 35%, 50%
-/// or 65% of the height has no closed outline (a feature too short for its mesh).
+/// Reads draft and blends from the sections of a feature. `None` when the mid-height section
+/// or more than 4 of the 9 between 30% and 70% of the height have no closed outline (a feature
+/// too short for its mesh).
 pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
     let basis = crate::geom::plane_basis(f.n);
     let at = |h: f64| section(mesh, f.triangles, f.n, f.d0 + f.sign * h, basis);
     let h = f.height;
     let mid = at(0.5 * h)?;
-    let lo = at(0.35 * h)?;
-    let hi = at(0.65 * h)?;
     let (am, pm) = (mid.area, mid.perimeter);
-    // Offset of the wall at height x from the mid section, linear in x.
-    let slope = (offset(am, pm, lo.area) - offset(am, pm, hi.area)) / (0.3 * h);
-    let wall_at = |x: f64| slope * (0.5 * h - x);
+    // The wall's offset from the mid section at 9 heights from 30% to 70%, fitted by a line:
+    // its slope is the draft, and the scatter about it says how well the mesh resolves one.
+    // A section's points lie on the mesh's chords, which cut inside a curved wall; where the
+    // rings of vertices are not aligned (the 2 mm meshes) the cut changes from section to
+    // section and reads as a slope (measured: 0.68 degrees of false draft on the r10, 5 mm deep
+    // counterbore of the chamfer family from two sections), while the aligned rings of a CAD
+    // tessellation give none.
+    let samples: Vec<(f64, f64)> = (0..9)
+        .filter_map(|k| {
+            let x = h * (0.3 + 0.05 * k as f64);
+            at(x).map(|s| (x, offset(am, pm, s.area)))
+        })
+        .collect();
+    if samples.len() < 5 {
+        return None;
+    }
+    let m = samples.len() as f64;
+    let xm = samples.iter().map(|p| p.0).sum::<f64>() / m;
+    let ym = samples.iter().map(|p| p.1).sum::<f64>() / m;
+    let sxx: f64 = samples.iter().map(|p| (p.0 - xm).powi(2)).sum();
+    let sxy: f64 = samples.iter().map(|p| (p.0 - xm) * (p.1 - ym)).sum();
+    let b = sxy / sxx;
+    let rss: f64 = samples
+        .iter()
+        .map(|p| (p.1 - ym - b * (p.0 - xm)).powi(2))
+        .sum();
+    let slope_error = (rss / (m - 2.0) / sxx).sqrt();
+    // Narrowing upward (a boss) or downward (a pocket) is a positive draft: the offset falls
+    // with the distance from the host.
+    let slope = -b;
+    let wall_at = |x: f64| ym + b * (x - xm);
     let draft_deg = slope.atan().to_degrees();
+    let resolution_deg = (3.0 * slope_error).atan().to_degrees();
     // A blend smaller than 1.5% of the section's size is below what the mesh resolves.
     let least = 0.015 * am.sqrt();
     let mut blends = Vec::new();
@@ -218,6 +293,7 @@ pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
     Some(Walls {
         mid,
         draft_deg,
+        resolution_deg,
         blends,
     })
 }
@@ -263,6 +339,41 @@ mod tests {
         assert!((got - d).abs() < 1e-12, "{got}");
         let back = offset(pi * r * r, 2.0 * pi * r, pi * (r - 1.5) * (r - 1.5));
         assert!((back + 1.5).abs() < 1e-12, "{back}");
+    }
+
+    #[test]
+    fn simplifying_keeps_corners_and_drops_wiggles() {
+        // A 12 x 20 rectangle sampled every 0.5 with a +-0.03 zigzag across its sides.
+        let mut p = Vec::new();
+        let corners = [[0.0, 0.0], [20.0, 0.0], [20.0, 12.0], [0.0, 12.0]];
+        for k in 0..4 {
+            let (a, b): ([f64; 2], [f64; 2]) = (corners[k], corners[(k + 1) % 4]);
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let m = (len / 0.5) as usize;
+            let (nx, ny) = ((b[1] - a[1]) / len, -(b[0] - a[0]) / len);
+            for i in 0..m {
+                let t = i as f64 / m as f64;
+                let w = if i == 0 {
+                    0.0
+                } else if i % 2 == 0 {
+                    0.03
+                } else {
+                    -0.03
+                };
+                p.push([
+                    a[0] + t * (b[0] - a[0]) + w * nx,
+                    a[1] + t * (b[1] - a[1]) + w * ny,
+                ]);
+            }
+        }
+        let s = simplify(&p, 0.07);
+        assert_eq!(s.len(), 4, "{s:?}");
+        for c in corners {
+            assert!(
+                s.iter()
+                    .any(|q| (q[0] - c[0]).abs() + (q[1] - c[1]).abs() < 1e-12)
+            );
+        }
     }
 
     #[test]
