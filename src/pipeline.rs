@@ -258,6 +258,13 @@ pub fn recognize_with_signature(
         .into_iter()
         .collect();
     let mut warnings = Vec::new();
+    if signature.is_none() {
+        warnings.push(
+            "the heat stages did not run (skip_heat): each feature's confidence is its rim's \
+             agreement alone"
+                .to_string(),
+        );
+    }
     if let Some(sig) = &signature {
         for c in sig.components.iter().filter(|c| c.refined) {
             warnings.push(format!(

@@ -30,6 +30,29 @@ fn iou(a: &BTreeSet<u32>, b: &BTreeSet<u32>) -> f64 {
     a.intersection(b).count() as f64 / a.union(b).count().max(1) as f64
 }
 
+/// The vertex set of a truth feature.
+fn true_vertices(tf: &serde_json::Value) -> BTreeSet<u32> {
+    tf["vertices"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as u32)
+        .collect()
+}
+
+/// The reported feature whose vertices overlap `tv` best, with that IoU.
+fn best_match<'a>(
+    report: &'a Report,
+    tv: &BTreeSet<u32>,
+) -> (&'a shape_terra::report::Feature, f64) {
+    report
+        .features
+        .iter()
+        .map(|f| (f, iou(&f.vertices.iter().copied().collect(), tv)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap()
+}
+
 /// Asserts that `report` finds exactly the true features of `t`, each with its kind, through
 /// flag, direction, height and vertices; returns how many profiles have the true shape.
 fn assert_matches(report: &Report, t: &serde_json::Value, name: &str) -> usize {
@@ -39,22 +62,7 @@ fn assert_matches(report: &Report, t: &serde_json::Value, name: &str) -> usize {
     // The report feature matched to each true one, for the parents.
     let mut matched = Vec::new();
     for tf in feats {
-        let tv: BTreeSet<u32> = tf["vertices"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_u64().unwrap() as u32)
-            .collect();
-        let best = report
-            .features
-            .iter()
-            .max_by(|a, b| {
-                let ia = iou(&a.vertices.iter().copied().collect(), &tv);
-                let ib = iou(&b.vertices.iter().copied().collect(), &tv);
-                ia.total_cmp(&ib)
-            })
-            .unwrap();
-        let j = iou(&best.vertices.iter().copied().collect(), &tv);
+        let (best, j) = best_match(report, &true_vertices(tf));
         assert!(j >= MIN_IOU, "{name}: IoU {j}");
         matched.push(best.id);
         assert_eq!(best.kind.as_str(), tf["kind"].as_str().unwrap(), "{name}");
@@ -380,18 +388,7 @@ fn soft_variant(variant: &str) -> (usize, usize, usize, f64) {
             let feats = t["features"].as_array().unwrap();
             assert_eq!(r.features.len(), feats.len(), "{name}: feature count");
             for tf in feats {
-                let tv: BTreeSet<u32> = tf["vertices"]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|v| v.as_u64().unwrap() as u32)
-                    .collect();
-                let (best, j) = r
-                    .features
-                    .iter()
-                    .map(|f| (f, iou(&f.vertices.iter().copied().collect(), &tv)))
-                    .max_by(|a, b| a.1.total_cmp(&b.1))
-                    .unwrap();
+                let (best, j) = best_match(&r, &true_vertices(tf));
                 assert!(j >= 0.8, "{name}: IoU {j}");
                 assert_eq!(best.kind.as_str(), tf["kind"].as_str().unwrap(), "{name}");
                 let d: Vec<f64> = (0..3)

@@ -390,6 +390,9 @@ TABLE_COLUMNS = (
     ),
     ("Vertices", lambda i, f: len(f.get("vertices", []))),
     ("Confidence", lambda i, f: f.get("confidence", 0.0)),
+    ("Draft", lambda i, f: f["draft_deg"] if f.get("draft_deg") is not None else ""),
+    ("Blends", lambda i, f: "; ".join("%s %s %.4g" % (b["edge"], b["kind"], b["size"]) for b in f.get("blends") or [])),
+    ("Parent", lambda i, f: f["parent"] if f.get("parent") is not None else ""),
 )
 
 
@@ -421,7 +424,8 @@ def build_results(doc, source, data, report, max_length=None, region=None):
     The group ("Shape Terra features") holds: the analysed mesh coloured per feature
     (``FaceColors``, one colour per triangle), one ``Part::Feature`` per feature whose shape is
     its axis arrow and whose properties carry the report (Kind, Through, Direction, Height,
-    BasePoint, Centroid, Profile, Area, Dimensions, Vertices, VertexCount, Confidence), and a
+    BasePoint, Centroid, Profile, Area, Dimensions, Vertices, VertexCount, Confidence, and
+    report-v1's optional Host, Draft, Blends, Parent), and a
     spreadsheet listing all features. Any error aborts the transaction, leaving the document
     as it was.
     """
@@ -476,6 +480,20 @@ def build_results(doc, source, data, report, max_length=None, region=None):
             _add(o, "App::PropertyIntegerList", "Vertices", g, "Indices of the analysed mesh's vertices", list(f.get("vertices", [])))
             _add(o, "App::PropertyInteger", "VertexCount", g, "Number of vertices", len(f.get("vertices", [])))
             _add(o, "App::PropertyFloat", "Confidence", g, "How sure the recognizer is, 0 to 1", float(f.get("confidence", 0.0)))
+            # report-v1's optional fields, where the report gives them
+            host = f.get("host") or {}
+            _add(o, "App::PropertyString", "Host", g, "Shape of the host surface (plane, cylinder, ...)", host.get("shape", ""))
+            if f.get("draft_deg") is not None:
+                _add(o, "App::PropertyAngle", "Draft", g, "Wall taper, positive narrowing toward tip or floor", float(f["draft_deg"]))
+            blends = f.get("blends") or []
+            _add(
+                o, "App::PropertyStringList", "Blends", g, "Edge treatments: edge kind size (mm)",
+                ["%s %s %.4g" % (b["edge"], b["kind"], b["size"]) for b in blends],
+            )
+            _add(
+                o, "App::PropertyInteger", "Parent", g, "Id of the feature this one lies in or on (-1: none)",
+                int(f["parent"]) if f.get("parent") is not None else -1,
+            )
             group.addObject(o)
             feature_objs.append(o)
 

@@ -161,6 +161,27 @@ class CoreTest(unittest.TestCase):
         report = self.check_group(group, mesh, truth["mesh_info"]["vertices"], truth["mesh_info"]["triangles"])
         self.assertEqual(report["params"]["eigenpairs"], core.load_library().defaults()["eigenpairs"])
 
+    def test_blends_drafts_hosts_and_parents_reach_the_feature_objects(self):
+        """report-v1's optional fields become properties: a chamfered counterbore and the
+        hole in its floor (parent), measured against the fixture's truth."""
+        mesh = util.add_mesh(self.doc, util.fixture("chamfer/counterbore_chamfer.raw.ply"))
+        group = core.recognize(mesh, skip_heat=True)
+        truth = util.load_truth("chamfer/counterbore_chamfer.raw.truth.json")
+        feats = {o.FeatureId: o for o in group.Group if hasattr(o, "Kind")}
+        self.assertEqual(len(feats), len(truth["features"]))
+        by_height = {round(o.Height.Value): o for o in feats.values()}
+        bore, hole = by_height[5], by_height[8]
+        self.assertEqual(bore.Host, "plane")
+        self.assertEqual(hole.Parent, bore.FeatureId)
+        self.assertEqual(bore.Parent, -1)
+        self.assertAlmostEqual(bore.Draft.Value, 0.0, places=6)
+        true_blend = truth["features"][0]["blends"][0]
+        self.assertEqual(len(bore.Blends), 1)
+        edge, kind, size = bore.Blends[0].split()
+        self.assertEqual((edge, kind), (true_blend["edge"], true_blend["kind"]))
+        self.assertAlmostEqual(float(size), true_blend["size"], delta=0.1 * true_blend["size"])
+        self.assertEqual(list(hole.Blends), [])
+
     def test_the_scripting_entry_is_the_package_function(self):
         import freecad.shape_terra as st
 
