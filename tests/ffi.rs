@@ -116,6 +116,35 @@ unsafe fn c_params(p: &Params) -> *mut st_params {
     c
 }
 
+/// The positions and triangles of `mesh` as the flat arrays of `st_mesh_from_arrays`.
+fn flat_arrays(mesh: &Mesh) -> (Vec<f64>, Vec<u32>) {
+    (
+        mesh.positions.iter().flatten().copied().collect(),
+        mesh.triangles.iter().flatten().copied().collect(),
+    )
+}
+
+/// `mesh` through `st_mesh_from_arrays` (which must accept it); free it with `st_mesh_free`.
+fn c_mesh(mesh: &Mesh) -> *mut st_mesh {
+    let (xyz, tri) = flat_arrays(mesh);
+    let mut m = ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            st_mesh_from_arrays(
+                xyz.as_ptr(),
+                mesh.n_vertices(),
+                tri.as_ptr(),
+                mesh.n_faces(),
+                &mut m
+            ),
+            st_status::ST_OK,
+            "{}",
+            last_error()
+        );
+    }
+    m
+}
+
 /// Reads `path` through the C ABI and recognizes it; returns the report handle.
 fn c_recognize(path: &Path, p: &Params) -> *mut st_report {
     let cpath = CString::new(path.to_str().unwrap()).unwrap();
@@ -314,20 +343,9 @@ fn the_abi_gives_the_report_of_recognize_file_and_from_arrays_the_same() {
         assert_eq!(a, b, "{}", path.display());
         // The same mesh passed as arrays: same report but for the (empty) path.
         let mesh = shape_terra::read_mesh(path).unwrap();
-        let xyz: Vec<f64> = mesh.positions.iter().flatten().copied().collect();
-        let tri: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+        let (xyz, tri) = flat_arrays(&mesh);
         unsafe {
-            let mut m = ptr::null_mut();
-            assert_eq!(
-                st_mesh_from_arrays(
-                    xyz.as_ptr(),
-                    mesh.n_vertices(),
-                    tri.as_ptr(),
-                    mesh.n_faces(),
-                    &mut m
-                ),
-                st_status::ST_OK
-            );
+            let m = c_mesh(&mesh);
             assert_eq!(st_mesh_vertex_count(m), mesh.n_vertices());
             assert_eq!(st_mesh_triangle_count(m), mesh.n_faces());
             assert_eq!(
@@ -947,20 +965,8 @@ fn a_non_manifold_vertex_is_an_invalid_mesh_naming_the_input_vertex() {
         "{e:?}"
     );
     assert!(e.is_invalid_mesh());
-    let xyz: Vec<f64> = mesh.positions.iter().flatten().copied().collect();
-    let tri: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
     unsafe {
-        let mut m = ptr::null_mut();
-        assert_eq!(
-            st_mesh_from_arrays(
-                xyz.as_ptr(),
-                mesh.positions.len(),
-                tri.as_ptr(),
-                mesh.triangles.len(),
-                &mut m
-            ),
-            st_status::ST_OK
-        );
+        let m = c_mesh(&mesh);
         let p = c_params(&test_params());
         let mut r = ptr::null_mut();
         assert_eq!(
