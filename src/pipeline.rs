@@ -204,8 +204,7 @@ pub fn recognize_with_signature(
     let (heat, signature) = if params.skip_heat && params.method == Method::Rims {
         (None, None)
     } else {
-        let signature = heat_signature(work, params, Upto::Retention, progress)
-            .map_err(|e| remap_vertices(e, to_input))?;
+        let signature = heat_signature(&working, params, Upto::Retention, progress)?;
         for (stage, ms) in &signature.timings_ms {
             *timer.timings.entry(stage.clone()).or_insert(0) += ms;
         }
@@ -301,14 +300,6 @@ pub fn recognize_with_signature(
         working,
         signature,
     })
-}
-
-/// An error of the heat stages with its working-mesh vertex indices taken to the input's.
-fn remap_vertices(e: Error, to_input: &[u32]) -> Error {
-    match e {
-        Error::Remesh(r) => Error::Remesh(in_input(r, to_input)),
-        other => other,
-    }
 }
 
 /// A rim feature of the working mesh as a report feature over the input's vertices.
@@ -486,7 +477,7 @@ impl Signature {
     }
 }
 
-/// Stages 1 and 2 of the method on each connected component of `work`, exactly as
+/// Stages 1 and 2 of the method on each connected component of the working mesh, exactly as
 /// [`recognize`] runs them: the component is refined when [`Params::refine`] says so, its
 /// operator built ([`Params::operator`]), its smallest eigenpairs solved
 /// ([`Params::spectrum`]) and, with [`Upto::Retention`], its retention computed
@@ -496,8 +487,22 @@ impl Signature {
 ///
 /// A solver that stops at its restart cap with some converged pairs is not an error: those
 /// pairs are used ([`ComponentSignature::complete`] is false; the heat kernel then starts
-/// later, see [`Retention::first_usable_time`]).
+/// later, see [`Retention::first_usable_time`]). A refinement error names the input's own
+/// vertices.
 pub fn heat_signature(
+    working: &WorkingMesh,
+    params: &Params,
+    upto: Upto,
+    progress: &mut dyn Progress,
+) -> Result<Signature, Error> {
+    components_signature(&working.mesh, params, upto, progress).map_err(|e| match e {
+        Error::Remesh(r) => Error::Remesh(renumbered(r, &working.to_input)),
+        other => other,
+    })
+}
+
+/// [`heat_signature`] with errors in the numbering of `work`.
+fn components_signature(
     work: &Mesh,
     params: &Params,
     upto: Upto,
@@ -513,7 +518,7 @@ pub fn heat_signature(
         if part.n_vertices() < 4 {
             continue;
         }
-        let refined = refine(&part, params).map_err(|e| Error::Remesh(in_input(e, &to_work)))?;
+        let refined = refine(&part, params).map_err(|e| Error::Remesh(renumbered(e, &to_work)))?;
         timer.lap("refine");
         let (heat_mesh, stand_in, is_refined) = match refined {
             Some(r) => (r.mesh, r.input_to_output, true),
@@ -584,9 +589,9 @@ pub fn heat_signature(
     })
 }
 
-/// A refinement error with its vertex indices taken from the component (`to_work`) to the
-/// working mesh; [`recognize`] takes them on to the input's numbering.
-fn in_input(e: RemeshError, to_outer: &[u32]) -> RemeshError {
+/// A refinement error with its vertex indices taken through `to_outer` (component to working
+/// mesh, working mesh to input).
+fn renumbered(e: RemeshError, to_outer: &[u32]) -> RemeshError {
     let m = |v: u32| to_outer.get(v as usize).copied().unwrap_or(v);
     match e {
         RemeshError::NonManifoldEdge { a, b, faces } => RemeshError::NonManifoldEdge {

@@ -656,7 +656,7 @@ fn recognize_heat_and_spectrum_show_the_same_signature_on_a_raw_part() {
     params.spectrum.k = 60;
     let work = working_mesh(&mesh, None).unwrap();
     let lib = heat_signature(
-        &work.mesh,
+        &work,
         &params,
         Upto::Retention,
         &mut shape_terra::pipeline::Silent,

@@ -62,7 +62,7 @@ pub fn run(args: &HeatArgs, bars: &mut Bars) -> Result<(), CliError> {
     let mesh = read(&args.mesh)?;
     let fail = |e| CliError::from_pipeline(&args.mesh, e);
     let work = working_mesh(&mesh, None).map_err(fail)?;
-    let signature = heat_signature(&work.mesh, &params, Upto::Retention, bars).map_err(fail)?;
+    let signature = heat_signature(&work, &params, Upto::Retention, bars).map_err(fail)?;
     for c in &signature.components {
         let r = c.retention.as_ref().expect("asked for the retention");
         let used = c.spectrum.values.len();

@@ -82,7 +82,7 @@ pub fn run(args: &SpectrumArgs, bars: &mut Bars) -> Result<(), CliError> {
     let fail = |e| CliError::from_pipeline(&args.mesh, e);
     let work = working_mesh(&mesh, None).map_err(fail)?;
     let read_ms = t.elapsed().as_millis() as u64;
-    let signature = heat_signature(&work.mesh, &params, Upto::Spectrum, bars).map_err(fail)?;
+    let signature = heat_signature(&work, &params, Upto::Spectrum, bars).map_err(fail)?;
     bars.finish();
     if signature.components.is_empty() {
         return Err(CliError::stage(
