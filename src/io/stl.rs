@@ -371,5 +371,17 @@ vertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid q\n";
         let bad = b"solid q\nfacet normal 0 0 1\nouter loop\nvertex 0 0 x\n";
         let e = parse(bad).unwrap_err();
         assert_eq!(e.at, Location::Line(4));
+        // The same file with classic Mac OS line ends (a lone CR): the same mesh, and errors
+        // still name the line.
+        let cr: Vec<u8> = s
+            .iter()
+            .map(|&b| if b == b'\n' { b'\r' } else { b })
+            .collect();
+        assert_eq!(parse(&cr).unwrap(), m);
+        let bad_cr: Vec<u8> = bad
+            .iter()
+            .map(|&b| if b == b'\n' { b'\r' } else { b })
+            .collect();
+        assert_eq!(parse(&bad_cr).unwrap_err().at, Location::Line(4));
     }
 }

@@ -3,7 +3,7 @@
 
 use super::ParseError;
 
-/// The lines of `bytes`, split at `\n` with a trailing `\r` removed, numbered from 1.
+/// The lines of `bytes`, split at `\n`, `\r\n` or a lone `\r`, numbered from 1.
 pub(crate) struct Lines<'a> {
     rest: &'a [u8],
     line: usize,
@@ -39,8 +39,13 @@ impl<'a> Iterator for Lines<'a> {
             return None;
         }
         self.line += 1;
-        let (mut line, rest) = match self.rest.iter().position(|&b| b == b'\n') {
-            Some(i) => (&self.rest[..i], &self.rest[i + 1..]),
+        let (line, rest) = match self.rest.iter().position(|&b| b == b'\n' || b == b'\r') {
+            Some(i) => {
+                // "\r\n" (Windows), "\n" (Unix) or a lone "\r" (classic Mac OS, still
+                // written by some exporters) each end one line.
+                let crlf = self.rest[i] == b'\r' && self.rest.get(i + 1) == Some(&b'\n');
+                (&self.rest[..i], &self.rest[i + 1 + crlf as usize..])
+            }
             None => {
                 self.done = true;
                 (self.rest, &self.rest[self.rest.len()..])
@@ -48,9 +53,6 @@ impl<'a> Iterator for Lines<'a> {
         };
         if rest.is_empty() {
             self.done = true;
-        }
-        if let [head @ .., b'\r'] = line {
-            line = head;
         }
         self.rest = rest;
         Some((self.line, line))
@@ -180,6 +182,18 @@ mod tests {
         );
         let l: Vec<_> = Lines::new(b"a\n").collect();
         assert_eq!(l, vec![(1, &b"a"[..])]);
+        // A lone carriage return ends a line too (classic Mac OS), "\r\n" only one.
+        let l: Vec<_> = Lines::new(b"a\rb\r\rc\r\nd").collect();
+        assert_eq!(
+            l,
+            vec![
+                (1, &b"a"[..]),
+                (2, &b"b"[..]),
+                (3, &b""[..]),
+                (4, &b"c"[..]),
+                (5, &b"d"[..])
+            ]
+        );
         assert_eq!(Lines::new(b"").count(), 0);
     }
 
