@@ -201,20 +201,48 @@ pub fn recognize_with_signature(
     let working = working_mesh(mesh, params.region.as_deref())?;
     let (work, to_input) = (&working.mesh, &working.to_input);
     timer.lap("read");
-    let (heat, signature) = if params.skip_heat && params.method == Method::Rims {
-        (None, None)
+    let mut warnings = Vec::new();
+    let signature = if params.skip_heat && params.method == Method::Rims {
+        warnings.push(
+            "the heat stages did not run (skip_heat): each feature's confidence is its rim's \
+             agreement alone"
+                .to_string(),
+        );
+        None
     } else {
-        let signature = heat_signature(&working, params, Upto::Retention, progress)?;
-        for (stage, ms) in &signature.timings_ms {
-            *timer.timings.entry(stage.clone()).or_insert(0) += ms;
+        match heat_signature(&working, params, Upto::Retention, progress) {
+            Ok(s) => Some(s),
+            // The rims method needs the heat stages for its confidence only: a part they
+            // cannot take (a vertex where the part touches itself, which the refinement
+            // refuses; a solver that converges on nothing) is still recognized, and the
+            // report says why the confidence lacks them. The paper's method needs them.
+            Err(e)
+                if params.method == Method::Rims
+                    && !matches!(e, Error::Cancelled | Error::InvalidParams(_)) =>
+            {
+                warnings.push(format!(
+                    "the heat stages failed ({e}): each feature's confidence is its rim's \
+                     agreement alone"
+                ));
+                None
+            }
+            Err(e) => return Err(e),
         }
-        if !progress.update("cluster", 0.0) {
-            return Err(Error::Cancelled);
+    };
+    let heat = match &signature {
+        Some(signature) => {
+            for (stage, ms) in &signature.timings_ms {
+                *timer.timings.entry(stage.clone()).or_insert(0) += ms;
+            }
+            if !progress.update("cluster", 0.0) {
+                return Err(Error::Cancelled);
+            }
+            timer.start = Instant::now();
+            let h = islands(work, signature, params);
+            timer.lap("cluster");
+            Some(h)
         }
-        timer.start = Instant::now();
-        let h = islands(work, &signature, params);
-        timer.lap("cluster");
-        (Some(h), Some(signature))
+        None => None,
     };
     if !progress.update("features", 0.0) {
         return Err(Error::Cancelled);
@@ -256,14 +284,6 @@ pub fn recognize_with_signature(
         .collect::<std::collections::BTreeSet<u32>>()
         .into_iter()
         .collect();
-    let mut warnings = Vec::new();
-    if signature.is_none() {
-        warnings.push(
-            "the heat stages did not run (skip_heat): each feature's confidence is its rim's \
-             agreement alone"
-                .to_string(),
-        );
-    }
     if let Some(sig) = &signature {
         for c in sig.components.iter().filter(|c| c.refined) {
             warnings.push(format!(

@@ -929,11 +929,12 @@ fn the_c_programs_run_clean_under_valgrind() {
 }
 
 /// Two icospheres touching at one vertex (input index 41): a non-manifold vertex, which the
-/// refinement before the heat stages cannot take. The library says so as a mesh error naming
-/// the input's vertex, not as a solver failure: `Error::Remesh` in Rust,
-/// `ST_ERR_INVALID_MESH` through the C ABI.
+/// refinement before the heat stages cannot take. The paper's method, which needs the heat
+/// stages, stops with a mesh error naming the input's vertex (`Error::Remesh` in Rust,
+/// `ST_ERR_INVALID_MESH` through the C ABI), not a solver failure; the default method, which
+/// needs them only for its confidence, still recognizes the part and says why in a warning.
 #[test]
-fn a_non_manifold_vertex_is_an_invalid_mesh_naming_the_input_vertex() {
+fn a_non_manifold_vertex_stops_the_heat_stages_naming_the_input_vertex() {
     let a = primitives::icosphere(1.0, 1);
     let p0 = a.positions[0];
     // B: A reflected through its vertex 0 (so B touches A there only), winding reversed.
@@ -954,7 +955,18 @@ fn a_non_manifold_vertex_is_an_invalid_mesh_naming_the_input_vertex() {
         positions,
         triangles,
     };
-    let e = shape_terra::recognize(&mesh, &test_params(), &mut Silent).unwrap_err();
+    let report = shape_terra::recognize(&mesh, &test_params(), &mut Silent).unwrap();
+    assert!(
+        report
+            .warnings
+            .iter()
+            .any(|w| w.contains("heat stages failed") && w.contains("vertex 41")),
+        "{:?}",
+        report.warnings
+    );
+    let mut paper = test_params();
+    paper.method = shape_terra::params::Method::Paper;
+    let e = shape_terra::recognize(&mesh, &paper, &mut Silent).unwrap_err();
     assert!(
         matches!(
             e,
@@ -968,6 +980,7 @@ fn a_non_manifold_vertex_is_an_invalid_mesh_naming_the_input_vertex() {
     unsafe {
         let m = c_mesh(&mesh);
         let p = c_params(&test_params());
+        assert_eq!(st_params_set_method(p, 1), st_status::ST_OK);
         let mut r = ptr::null_mut();
         assert_eq!(
             st_recognize(m, p, None, ptr::null_mut(), &mut r),
