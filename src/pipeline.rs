@@ -146,17 +146,17 @@ pub fn recognize_file_with(
     params: &Params,
     progress: &mut dyn Progress,
 ) -> Result<Report, Error> {
-    read_and_recognize(path, options, params, progress).map(|(_, report)| report)
+    read_and_recognize(path, options, params, progress).map(|(_, r)| r.report)
 }
 
-/// [`recognize_file_with`], also returning the mesh read (for outputs drawn on it, such as the
-/// command line's coloured PLY).
+/// [`recognize_file_with`], also returning the mesh read and the heat signature used (for
+/// outputs drawn on them: the command line's coloured and heat PLYs).
 pub fn read_and_recognize(
     path: &Path,
     options: &ReadOptions,
     params: &Params,
     progress: &mut dyn Progress,
-) -> Result<(Mesh, Report), Error> {
+) -> Result<(Mesh, Recognized), Error> {
     params.check()?;
     if !progress.update("read", 0.0) {
         return Err(Error::Cancelled);
@@ -164,10 +164,11 @@ pub fn read_and_recognize(
     let t = Instant::now();
     let mesh = crate::io::read_mesh_with(path, options)?;
     let read_ms = t.elapsed().as_millis() as u64;
-    let mut report = recognize(&mesh, params, progress)?;
+    let mut recognized = recognize_with_signature(&mesh, params, progress)?;
+    let report = &mut recognized.report;
     report.input.path = path.display().to_string();
     report.timings_ms.insert("read".into(), read_ms);
-    Ok((mesh, report))
+    Ok((mesh, recognized))
 }
 
 /// Recognizes the features of `mesh`.

@@ -370,7 +370,7 @@ fn split_flat_parts(
                     .filter(|&f| part[f as usize] == fl)
                     .collect();
                 let (_, n, _) = planarity(mesh, normals, &tris, cos_planar);
-                let verts = vertices_of(mesh, &tris);
+                let verts = mesh.vertices_of(&tris);
                 let d: Vec<f64> = verts
                     .iter()
                     .map(|&v| dot(n, mesh.positions[v as usize]))
@@ -398,7 +398,8 @@ fn split_flat_parts(
             // noise (and 1e-6 of the part's size) of its plane.
             let (n, d0, rms) = planes[flat_labels.iter().position(|&x| x == only).unwrap()];
             let tol = (4.0 * rms).max(1e-6 * diag);
-            let in_plane = vertices_of(mesh, piece)
+            let in_plane = mesh
+                .vertices_of(piece)
                 .iter()
                 .all(|&v| (dot(n, mesh.positions[v as usize]) - d0).abs() <= tol);
             if sliver || in_plane {
@@ -412,17 +413,6 @@ fn split_flat_parts(
         }
     }
     next_label
-}
-
-/// The vertices of `tris`, ascending.
-fn vertices_of(mesh: &Mesh, tris: &[u32]) -> Vec<u32> {
-    let mut v: Vec<u32> = tris
-        .iter()
-        .flat_map(|&f| mesh.triangles[f as usize])
-        .collect();
-    v.sort_unstable();
-    v.dedup();
-    v
 }
 
 /// Face normals after `iterations` rounds of a bilateral filter: each becomes the

@@ -170,7 +170,7 @@ pub fn find(
             .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
             .collect();
         let d0 = rim_pts.iter().map(|&p| dot(n, p)).sum::<f64>() / rim_pts.len() as f64;
-        let vertices = vertices_of(mesh, &region.triangles);
+        let vertices = mesh.vertices_of(&region.triangles);
         let (kind, offsets) = side_of_host(mesh, &vertices, n, d0);
         let through_host = match kind {
             FeatureKind::Pocket => through_partner(patches, &loops, &region.touched, n),
@@ -195,11 +195,11 @@ pub fn find(
         if !seen.insert(region.triangles.clone()) {
             continue;
         }
-        let (mut profile, base_point) = rim_profile(&rim_pts, n, d0);
+        let rim2 = plane_points(&rim_pts, n);
+        let (mut profile, base_point) = rim_profile(&rim2, n, d0);
         // The walls, from sections parallel to the host. A cap with a feature of its own (a
         // boss on the tip, a hole in the floor) is not a whole face: no top or floor blend is
         // read from it.
-        let rim2 = plane_points(&rim_pts, n);
         let shape = FeatureShape {
             triangles: &region.triangles,
             n,
@@ -227,20 +227,8 @@ pub fn find(
                 // fixtures' sigma): noise wiggles go, corners stay.
                 let eps = 0.005 * w.mid.area.sqrt();
                 profile = profile::classify(&section::simplify(&w.mid.outline, eps));
-                let (u, v) = plane_basis(n);
                 let d = d0 + shape.sign * 0.5 * height;
-                outline = w
-                    .mid
-                    .outline
-                    .iter()
-                    .map(|q| {
-                        let mut p = scale(n, d);
-                        for k in 0..3 {
-                            p[k] += q[0] * u[k] + q[1] * v[k];
-                        }
-                        p
-                    })
-                    .collect();
+                outline = w.mid.outline.iter().map(|&q| lift(q, n, d)).collect();
             }
         }
         found.push(RimFeature {
@@ -304,6 +292,17 @@ pub const DRAFT_DEG: f64 = 1.0;
 fn plane_points(points: &[[f64; 3]], n: [f64; 3]) -> Vec<[f64; 2]> {
     let (u, v) = plane_basis(n);
     points.iter().map(|&p| [dot(p, u), dot(p, v)]).collect()
+}
+
+/// The point at plane coordinates `q` on the plane `dot(n, p) = d` (the inverse of
+/// [`plane_points`] on that plane).
+fn lift(q: [f64; 2], n: [f64; 3], d: f64) -> [f64; 3] {
+    let (u, v) = plane_basis(n);
+    let mut p = scale(n, d);
+    for k in 0..3 {
+        p[k] += q[0] * u[k] + q[1] * v[k];
+    }
+    p
 }
 
 /// Length of a closed polygon.
@@ -398,15 +397,6 @@ fn flood_beyond(
     })
 }
 
-/// The vertices of `triangles`, ascending.
-fn vertices_of(mesh: &Mesh, triangles: &[u32]) -> Vec<u32> {
-    let mut verts = BTreeSet::new();
-    for &f in triangles {
-        verts.extend(mesh.triangles[f as usize]);
-    }
-    verts.into_iter().collect()
-}
-
 /// Whether the region rises above the host plane (`n`, offset `d0`) or sinks below it, by the
 /// mean signed offset of its vertices; with each vertex's offset.
 fn side_of_host(mesh: &Mesh, vertices: &[u32], n: [f64; 3], d0: f64) -> (FeatureKind, Vec<f64>) {
@@ -460,15 +450,9 @@ fn rim_agreement(mesh: &Mesh, patches: &Patches, l: &Loop, kind: FeatureKind) ->
 
 /// The rim polygon in the host plane, classified, and the point where its centroid meets the
 /// plane.
-fn rim_profile(rim_pts: &[[f64; 3]], n: [f64; 3], d0: f64) -> (Profile, [f64; 3]) {
-    let (u, v) = plane_basis(n);
-    let pts2: Vec<[f64; 2]> = rim_pts.iter().map(|&p| [dot(p, u), dot(p, v)]).collect();
-    let prof = profile::classify(&pts2);
-    let c = prof.centroid;
-    let mut base_point = scale(n, d0);
-    for k in 0..3 {
-        base_point[k] += c[0] * u[k] + c[1] * v[k];
-    }
+fn rim_profile(rim2: &[[f64; 2]], n: [f64; 3], d0: f64) -> (Profile, [f64; 3]) {
+    let prof = profile::classify(rim2);
+    let base_point = lift(prof.centroid, n, d0);
     (prof, base_point)
 }
 

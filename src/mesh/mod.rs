@@ -154,6 +154,17 @@ impl Mesh {
         Some(Mesh::new(positions, triangles))
     }
 
+    /// The vertices used by `triangles` (indices into [`Self::triangles`]), ascending.
+    pub fn vertices_of(&self, triangles: &[u32]) -> Vec<u32> {
+        let mut v: Vec<u32> = triangles
+            .iter()
+            .flat_map(|&f| self.triangles[f as usize])
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+
     /// The sub-mesh made of the triangles whose three corners are all in `keep`, with vertices
     /// renumbered; returns it with, for each new vertex, its index in `self`.
     pub fn submesh(&self, keep: &[bool]) -> (Mesh, Vec<u32>) {

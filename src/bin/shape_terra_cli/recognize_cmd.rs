@@ -1,12 +1,11 @@
 //! `shape-terra recognize`: the whole method, writing the report (report-v1).
 
-use crate::common::{CliError, read, refuse_overwrite, write_output};
+use crate::common::{CliError, read_options, refuse_overwrite, write_output};
 use crate::params_args::ParamArgs;
 use crate::progress_bars::Bars;
 use shape_terra::Params;
 use shape_terra::io::{PlyProperty as Property, write_ply};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Arguments of `recognize`.
 #[derive(Debug, clap::Args)]
@@ -120,16 +119,11 @@ pub fn run(args: &RecognizeArgs, bars: &mut Bars) -> Result<(), CliError> {
         refuse_overwrite(&args.mesh, out)?;
     }
     let params = args.params()?;
-    let t = Instant::now();
-    bars.set("read", 0.0);
-    let mesh = read(&args.mesh)?;
-    let read_ms = t.elapsed().as_millis() as u64;
-    let recognized = shape_terra::pipeline::recognize_with_signature(&mesh, &params, bars)
-        .map_err(|e| CliError::from_pipeline(&args.mesh, e))?;
+    let (mesh, recognized) =
+        shape_terra::pipeline::read_and_recognize(&args.mesh, &read_options(), &params, bars)
+            .map_err(|e| CliError::from_pipeline(&args.mesh, e))?;
     bars.finish();
-    let mut report = recognized.report;
-    report.input.path = args.mesh.display().to_string();
-    report.timings_ms.insert("read".into(), read_ms);
+    let report = recognized.report;
     if let (Some(out), Some(signature)) = (&args.heat, &recognized.signature) {
         crate::heat_cmd::write_heat_ply(
             out,
