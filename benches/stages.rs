@@ -10,19 +10,33 @@
 //! cargo bench --bench stages -- --sizes 20000 --runs 3 --mesh fixtures/combo/plate_mix.raw.ply
 //! cargo bench --bench stages -- --sizes 20000 --tol 1e-8 --block 16 --subspace 0   # solver options
 //! cargo bench --bench stages -- --sizes 20000 --tol 1e-6 --accuracy   # retention vs a 1e-10 spectrum
+//! cargo bench --bench stages -- --sizes 1000000 --end-to-end-only     # a scan-sized part
 //! ```
 //!
 //! The remeshing is not part of the figure (a mesh that is already fine enough skips it).
+//! Each size ends with the whole recognition (`recognize` with the default parameters, its
+//! heat stages on a proxy when the mesh is finer than `proxy_vertices`), end to end.
 
 use shape_terra::heat::{HeatParams, retention};
 use shape_terra::laplacian::{Operator, OperatorParams};
 use shape_terra::mesh::remesh::{EdgeLength, RemeshParams, remesh};
+use shape_terra::pipeline::{Params, Silent, recognize_with_signature};
 use shape_terra::spectrum::{Spectrum, SpectrumParams, smallest_eigenpairs};
 use std::path::PathBuf;
 use std::time::Instant;
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The process's peak resident memory (Linux `VmHWM`), in GiB; NaN where unknown.
+fn peak_resident_gib() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / (1024.0 * 1024.0))
 }
 
 fn main() {
@@ -35,6 +49,9 @@ fn main() {
     // With --accuracy, each run's retention is also compared with one computed from a
     // spectrum converged to 1e-10 (the solver's tolerance against what stage 2 needs).
     let mut accuracy = false;
+    // With --end-to-end-only, only the whole recognition is timed (for sizes whose full
+    // resolution solve would take minutes: a 1M-vertex scan).
+    let mut end_to_end_only = false;
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < argv.len() {
@@ -55,6 +72,7 @@ fn main() {
                 mesh = PathBuf::from(&argv[i]);
             }
             "--accuracy" => accuracy = true,
+            "--end-to-end-only" => end_to_end_only = true,
             "--tol" => {
                 i += 1;
                 sp.tol = argv[i].parse().expect("--tol 1e-8");
@@ -118,7 +136,7 @@ fn main() {
                 .unwrap_or_else(|e| panic!("reference eigenpairs: {e}"));
             (heat(&op, &s), s.values)
         });
-        for run in 0..runs {
+        for run in (0..runs).filter(|_| !end_to_end_only) {
             let t0 = Instant::now();
             let op = Operator::new(&fine, &OperatorParams::default()).expect("operator");
             let t1 = Instant::now();
@@ -164,6 +182,32 @@ fn main() {
                 i.iterations,
                 i.solves
             );
+        }
+        // The whole recognition as `shape-terra recognize` runs it with the default
+        // parameters (heat stages on a proxy when the mesh is finer than `proxy_vertices`).
+        for run in 0..runs {
+            let t0 = Instant::now();
+            let r = recognize_with_signature(&fine, &Params::default(), &mut Silent)
+                .expect("recognize");
+            let secs = t0.elapsed().as_secs_f64();
+            let heat_n: usize = r.signature.as_ref().map_or(0, |s| {
+                s.components.iter().map(|c| c.heat_mesh.n_vertices()).sum()
+            });
+            println!(
+                "  {n:>6} {:>9} {run:>3} | end to end (default method): {secs:.3} s, {} features, \
+                 heat stages on {heat_n} vertices, peak resident {:.2} GiB (the process's, \
+                 remeshing the test mesh included)",
+                fine.n_vertices(),
+                r.report.features.len(),
+                peak_resident_gib()
+            );
+            let stages: Vec<String> = r
+                .report
+                .timings_ms
+                .iter()
+                .map(|(k, ms)| format!("{k} {:.3}", *ms as f64 / 1000.0))
+                .collect();
+            println!("         stages (s): {}", stages.join(", "));
         }
     }
 }

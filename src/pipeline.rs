@@ -287,11 +287,16 @@ pub fn recognize_with_signature(
         .collect();
     if let Some(sig) = &signature {
         for c in sig.components.iter().filter(|c| c.refined) {
+            let (n_heat, n_part) = (c.heat_mesh.n_vertices(), c.to_work.len());
+            let what = if n_heat < n_part {
+                "a proxy mesh"
+            } else {
+                "a refined copy"
+            };
             warnings.push(format!(
-                "the heat stages ran on a refined copy of a part ({} vertices for its {}): \
-                 each vertex takes the retention of the refined vertex standing for it",
-                c.heat_mesh.n_vertices(),
-                c.to_work.len()
+                "the heat stages ran on {what} of a part ({n_heat} vertices for its \
+                 {n_part}): each vertex takes the retention of the vertex standing for it; \
+                 faces, rims and measures use the part itself"
             ));
         }
         for c in sig.components.iter().filter(|c| !c.complete) {
@@ -716,22 +721,42 @@ fn target_edge(mesh: &Mesh, params: &Params) -> f64 {
         .unwrap_or_else(|| mesh.bbox().map_or(1.0, |b| b.diagonal()) / 50.0)
 }
 
-/// Refines `part` for the heat stages when [`Params::refine`] says so; `None` keeps it.
+/// The mesh the heat stages run on for `part`, when it is not `part` itself: a refinement of
+/// a part too coarse or too irregular to carry a heat signature, or a proxy of a part finer
+/// than [`RefineParams::max_vertices`] (see there why the proxy loses nothing); `None` keeps
+/// `part`.
 fn refine(part: &Mesh, params: &Params) -> Result<Option<Remeshed>, RemeshError> {
-    use crate::mesh::remesh::{EdgeLength, RemeshParams, remesh};
-    let target = target_edge(part, params);
-    let needed = match params.refine.mode {
-        Refine::Never => false,
-        Refine::Always => true,
-        Refine::Auto => {
-            let q = crate::mesh::EdgeLengths::of(part);
-            q.quantile(0.5) > 2.0 * target || q.quantile(0.95) > 8.0 * q.quantile(0.05)
-        }
-    };
-    if !needed {
-        return Ok(None);
-    }
+    use crate::mesh::remesh::{EdgeLength, Pinning, RemeshParams, remesh};
+    let mut target = target_edge(part, params);
+    let cap = params.refine.max_vertices;
     let mut rp = RemeshParams::default();
+    match params.refine.mode {
+        Refine::Never => return Ok(None),
+        Refine::Always => {}
+        Refine::Auto => {
+            // The edge that gives about `cap` vertices: an equilateral mesh of edge h has
+            // 2 A / (sqrt(3) h^2) vertices, and the remesher's edges come out about 8% shorter
+            // than its target (measured in the stages bench).
+            let capped =
+                (cap > 0).then(|| 1.08 * (2.0 * part.area() / (3f64.sqrt() * cap as f64)).sqrt());
+            if cap > 0 && part.n_vertices() > cap {
+                // A proxy: coarser than the part. Only corners are pinned, so the feature
+                // lines of a dense mesh may be coarsened too.
+                target = target.max(capped.unwrap_or(target));
+                rp.pin = Pinning::Corners;
+            } else {
+                let q = crate::mesh::EdgeLengths::of(part);
+                let coarse = q.quantile(0.5) > 2.0 * target;
+                let irregular = q.quantile(0.95) > 8.0 * q.quantile(0.05);
+                if !(coarse || irregular) {
+                    return Ok(None);
+                }
+                if let Some(h) = capped {
+                    target = target.max(h);
+                }
+            }
+        }
+    }
     rp.target_edge = EdgeLength::Absolute(target);
     remesh(part, &rp).map(Some)
 }

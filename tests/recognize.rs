@@ -214,6 +214,58 @@ fn the_full_method_with_heat_agrees_on_a_block_with_two_pockets_and_a_boss() {
     assert_eq!(all.len(), m.n_vertices());
 }
 
+/// A part finer than `proxy_vertices` gets its heat stages on a coarser proxy: the report says
+/// so, every vertex still carries a retention, the heat mesh has about the asked size, and the
+/// features and their measures are those of the full-resolution run (the geometry is not
+/// touched) with confidences within 0.1 of it.
+#[test]
+fn a_fine_part_gets_its_heat_stages_on_a_proxy_and_the_same_features() {
+    use shape_terra::pipeline::recognize_with_signature;
+    let dir = fixtures().join("combo");
+    let m = read_mesh(&dir.join("two_pockets_boss.uniform2.ply")).unwrap();
+    let t = truth(&dir.join("two_pockets_boss.uniform2.truth.json"));
+    let mut proxy = Params::default();
+    proxy.refine.max_vertices = 1500;
+    let mut full = Params::default();
+    full.refine.max_vertices = 0;
+    let a = recognize_with_signature(&m, &proxy, &mut Silent).unwrap();
+    let b = recognize(&m, &full, &mut Silent).unwrap();
+    assert_eq!(
+        assert_matches(&a.report, &t, "two_pockets_boss, proxy heat"),
+        3
+    );
+    let sig = a.signature.as_ref().expect("the heat stages ran");
+    assert_eq!(sig.components.len(), 1);
+    let heat_n = sig.components[0].heat_mesh.n_vertices();
+    assert!(
+        (1000..=1800).contains(&heat_n) && sig.components[0].refined,
+        "proxy of {heat_n} vertices for a cap of 1500"
+    );
+    assert!(
+        a.report.warnings.iter().any(|w| w.contains("proxy mesh")),
+        "{:?}",
+        a.report.warnings
+    );
+    assert!(
+        b.warnings.iter().all(|w| !w.contains("proxy")),
+        "{:?}",
+        b.warnings
+    );
+    let (level, value) = sig.per_working_vertex(a.working.mesh.n_vertices());
+    assert!(level.iter().chain(&value).all(|x| x.is_finite()));
+    assert_eq!(a.report.features.len(), b.features.len());
+    for (x, y) in a.report.features.iter().zip(&b.features) {
+        assert_eq!((x.kind, x.through), (y.kind, y.through));
+        assert_eq!(x.vertices, y.vertices);
+        assert_eq!((x.height, x.direction), (y.height, y.direction));
+        assert!(
+            (x.confidence - y.confidence).abs() < 0.1,
+            "confidence {} with the proxy, {} without",
+            x.confidence,
+            y.confidence
+        );
+    }
+}
 /// The mesh moved by a rotation about (1, 2, 3) by 37 degrees, scaled by `s` and translated,
 /// with its vertices and triangles renumbered by fixed permutations. Returns it and, for each
 /// new vertex, its old index.
