@@ -68,3 +68,31 @@ def test_renumbered_vertices_are_carried_back():
     assert compare.reorder(new_pts, back) == PTS
     assert compare.same_surface(PTS, cube([0] * 6), PTS, [tuple(back[i] for i in t) for t in new_tris])
     assert compare.renumbering(PTS, new_pts[:7] + [(2.0, 0.0, 0.0)]) is None
+
+
+def _radial_feature(shape):
+    """A truth feature on a curved host of radius 10 whose axis is radial (direction +Z)."""
+    host = {"shape": shape, "radius": 10.0, "point": [1.0, 2.0, 13.0], "normal": [0.0, 0.0, 1.0]}
+    if shape == "cylinder":
+        host.update(axis=[1.0, 0.0, 0.0], axis_point=[1.0, 2.0, 3.0])
+    else:
+        host.update(center=[1.0, 2.0, 3.0])
+    return {"id": 0, "kind": "pocket", "direction": [0.0, 0.0, 1.0], "host": host}
+
+
+def test_curved_hosts_are_validated_by_their_shape():
+    for shape in ("cylinder", "sphere"):
+        f = _radial_feature(shape)
+        assert compare.soft_field_problems(f) == []
+        bad = _radial_feature(shape)
+        bad["host"]["radius"] = 0.0
+        assert compare.soft_field_problems(bad)
+        bad = _radial_feature(shape)
+        bad["host"]["point"] = [1.0, 2.0, 14.0]  # not at the radius along the direction
+        assert compare.soft_field_problems(bad)
+    bad = _radial_feature("cylinder")
+    bad["host"]["axis"] = [0.0, 0.6, 0.8]  # the direction is not normal to it
+    assert compare.soft_field_problems(bad)
+    bad = _radial_feature("cylinder")
+    del bad["host"]["axis_point"]
+    assert compare.soft_field_problems(bad)
