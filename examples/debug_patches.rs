@@ -19,24 +19,35 @@ fn main() {
     println!("{} faces", p.patches.len());
     for (i, q) in p.patches.iter().enumerate() {
         println!(
-            "face {i}: area {:.2}, {} triangles, planar {}, normal {:?}",
+            "face {i}: area {:.2}, {} triangles, planar {}, normal {:?}, surface {}",
             q.area,
             q.triangles.len(),
             q.planar,
-            q.normal.map(|x| (x * 1000.0).round() / 1000.0)
+            q.normal.map(|x| (x * 1000.0).round() / 1000.0),
+            q.surface.map_or("none".to_string(), |s| match s {
+                shape_terra::features::surfaces::Surface::Plane { .. } => "plane".into(),
+                other => format!("{} r {:.3}", other.name(), other.radius().unwrap_or(0.0)),
+            })
         );
     }
     for l in rims::inner_loops(&m, &p) {
-        println!("rim loop on face {} ({} edges)", l.patch, l.halfedges.len());
+        println!(
+            "rim loop on face {} ({} edges), normal {:?}",
+            l.patch,
+            l.halfedges.len(),
+            l.normal.map(|x| (x * 1000.0).round() / 1000.0)
+        );
     }
     for f in rims::find(&m, &p, &fp, m.area()) {
         println!(
-            "{:?} through {} height {:.4} profile {} ({} vertices)",
+            "{:?} through {} height {:.4} profile {} ({} vertices) on face {} direction {:?}",
             f.kind,
             f.through,
             f.height,
             f.profile.shape,
-            f.vertices.len()
+            f.vertices.len(),
+            f.host_patch,
+            f.direction.map(|x| (x * 1000.0).round() / 1000.0)
         );
     }
 }

@@ -361,9 +361,12 @@ fn to_report_feature(
         // islands do not cover the feature.
         confidence: f.rim_agreement * heat_support.map_or(1.0, |s| 0.75 + 0.25 * s),
         host: Some(crate::report::Host {
-            shape: "plane".into(),
-            axis: None,
-            radius: None,
+            shape: f.host.name().into(),
+            axis: match f.host {
+                crate::features::surfaces::Surface::Cylinder { axis, .. } => Some(axis),
+                _ => None,
+            },
+            radius: f.host.radius(),
         }),
         draft_deg: f.draft_deg,
         blends: f.blends,

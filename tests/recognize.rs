@@ -508,3 +508,44 @@ fn soft_edges_of_2mm_meshes_are_measured() {
         assert!(draft < 0.5, "{variant}: draft off by {draft} degrees");
     }
 }
+
+/// Features on a shaft (a cylinder along a direction that is no axis): radial blind and
+/// through holes, a keyway and a radial boss, alone and together, on the 2 mm meshes and the
+/// raw CAD tessellations: every feature found with its direction within 0.5 degrees, its height
+/// within 1% (the extent of its surface along its axis, report-v1), its vertices, and the
+/// shaft reported as its host (cylinder, radius 14, axis unit(1, 0.35, 0.2)).
+#[test]
+fn features_on_a_shaft_are_recognized_with_their_own_axes() {
+    let dir = fixtures().join("curved");
+    let axis = {
+        let a = [1.0, 0.35, 0.2f64];
+        let l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        a.map(|x| x / l)
+    };
+    let mut n = 0;
+    for part in [
+        "shaft_hole",
+        "shaft_through_hole",
+        "shaft_keyway",
+        "shaft_boss",
+        "shaft_mix",
+    ] {
+        for variant in ["uniform2", "raw"] {
+            let name = format!("{part}.{variant}");
+            let m = read_mesh(&dir.join(format!("{name}.ply"))).unwrap();
+            let t = truth(&dir.join(format!("{name}.truth.json")));
+            let r = recognize(&m, &geometric(), &mut Silent).unwrap();
+            n += assert_matches(&r, &t, &name);
+            for f in &r.features {
+                let host = f.host.as_ref().expect("a host");
+                assert_eq!(host.shape, "cylinder", "{name}");
+                assert!((host.radius.unwrap() - 14.0).abs() < 0.14, "{name}: {host:?}");
+                let a = host.axis.unwrap();
+                let c: f64 = (0..3).map(|k| a[k] * axis[k]).sum();
+                assert!(c.abs() > 0.5f64.to_radians().cos(), "{name}: axis {a:?}");
+            }
+        }
+    }
+    // Profiles (circle, slot) are read from the mid-height section: all of them.
+    assert_eq!(n, 14);
+}

@@ -22,11 +22,13 @@
 //!
 //! The paper's own measurement is kept as [`axis_by_centroids`] for the paper-faithful mode.
 
+pub mod curved;
 pub mod paper;
 pub mod patches;
 pub mod profile;
 pub mod rims;
 pub mod section;
+pub mod surfaces;
 
 use crate::geom::{dot, normalize, sub};
 use crate::mesh::Mesh;

@@ -25,6 +25,9 @@ pub struct Patch {
     /// Plane offset `dot(normal, p)` averaged over the face's vertices (meaningful when
     /// planar).
     pub offset: f64,
+    /// The face's surface when it is a plane, or a cylinder or sphere that fits it
+    /// ([`super::surfaces::fit_curved`]); `None` for other curved faces (fillet strips, tori).
+    pub surface: Option<super::surfaces::Surface>,
 }
 
 /// The faces of a mesh.
@@ -154,12 +157,18 @@ impl Patches {
                 .map(|&v| dot(normal, mesh.positions[v as usize]))
                 .sum::<f64>()
                 / seen.len().max(1) as f64;
+            let surface = if planar {
+                Some(super::surfaces::Surface::Plane { normal, offset })
+            } else {
+                super::surfaces::fit_curved(mesh, &tris, &normals)
+            };
             patches.push(Patch {
                 triangles: tris,
                 area,
                 normal,
                 planar,
                 offset,
+                surface,
             });
         }
         Self {
@@ -273,6 +282,12 @@ fn split_flat_parts(
     for (l, tris) in members.iter().enumerate() {
         let l = l as u32;
         if tris.is_empty() || planarity(mesh, normals, tris, cos_planar).0 {
+            continue;
+        }
+        // A whole cylinder or sphere (a shaft, a dome) has no flat part: on a 2 mm mesh of an
+        // r 14 shaft the rows of triangles along its axis are flat to 2 degrees across, and
+        // were carved out as 16 strips that hid the shaft as a host.
+        if super::surfaces::fit_curved(mesh, tris, normals).is_some() {
             continue;
         }
         // Seeds: triangles as flat as their neighbours, largest first.

@@ -12,6 +12,7 @@ use super::FeatureParams;
 use super::patches::{NO_TWIN, Patches, endpoints, opposite};
 use super::profile::{self, Profile};
 use super::section::{self, FeatureShape, cap_measures};
+use super::surfaces::Surface;
 use crate::geom::plane_basis;
 use crate::geom::{dot, norm, scale, sub};
 use crate::mesh::Mesh;
@@ -42,8 +43,10 @@ pub struct RimFeature {
     pub triangles: Vec<u32>,
     /// Fraction of the rim's length whose turn (convex or concave) agrees with the kind.
     pub rim_agreement: f64,
-    /// The planar patch the feature stands on or is cut into.
+    /// The patch the feature stands on or is cut into.
     pub host_patch: u32,
+    /// That patch's surface (a plane, or a fitted cylinder or sphere).
+    pub host: Surface,
     /// Wall taper in degrees (positive: narrowing toward tip or floor; 0 below
     /// [`DRAFT_DEG`]), when the sections could be read.
     pub draft_deg: Option<f64>,
@@ -61,14 +64,28 @@ pub struct Loop {
     pub patch: u32,
     /// Its halfedges, in order, the patch on their left.
     pub halfedges: Vec<u32>,
+    /// The host's outward unit normal at the loop: the plane's, or a curved host's at the
+    /// point nearest the loop's centroid.
+    pub normal: [f64; 3],
 }
 
-/// Chains the border halfedges of each planar patch into loops and returns the inner ones.
+/// A loop on a curved host is a rim only when its centroid lies at least this fraction of the
+/// host's radius from the axis (or centre): a loop winding around the axis (a shaft's end, the
+/// base of a dome) has its centroid on it.
+const MIN_RIM_RADIAL_FRACTION: f64 = 0.5;
+
+/// A curved host's area is at least this many times the area its rim encloses.
+const MIN_HOST_AREA_RATIO: f64 = 4.0;
+
+/// Chains the border halfedges of each host patch (planar, or a fitted cylinder or sphere)
+/// into loops and returns the inner ones: walked with the host on the left, they turn
+/// clockwise seen from outside (negative area in the plane normal to the host's normal at
+/// the loop).
 pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
     let mut border_of: Vec<Vec<u32>> = vec![Vec::new(); patches.patches.len()];
     for h in 0..3 * mesh.n_faces() as u32 {
         let p = patches.of_triangle[(h / 3) as usize];
-        if patches.patches[p as usize].planar && patches.is_patch_border(h) {
+        if patches.patches[p as usize].surface.is_some() && patches.is_patch_border(h) {
             border_of[p as usize].push(h);
         }
     }
@@ -78,7 +95,9 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
             continue;
         }
         let patch = &patches.patches[p];
-        let (u, v) = plane_basis(patch.normal);
+        let Some(surface) = patch.surface else {
+            continue;
+        };
         let mut used: BTreeSet<u32> = BTreeSet::new();
         for &start in hs {
             if used.contains(&start) {
@@ -105,19 +124,36 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
             if !closed || lp.len() < 3 {
                 continue;
             }
-            // Signed area in the patch's plane: negative for a hole.
-            let pts: Vec<[f64; 2]> = lp
+            let pts3: Vec<[f64; 3]> = lp
                 .iter()
-                .map(|&h| {
-                    let q = mesh.positions[endpoints(mesh, h).0 as usize];
-                    [dot(q, u), dot(q, v)]
-                })
+                .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
                 .collect();
-            let (a, _) = profile::area_centroid(&pts);
+            let c = scale(
+                pts3.iter().fold([0.0; 3], |s, &q| crate::geom::add(s, q)),
+                1.0 / pts3.len() as f64,
+            );
+            if let Some(r) = surface.radius() {
+                if surface.radial_distance(c) < MIN_RIM_RADIAL_FRACTION * r {
+                    continue;
+                }
+            }
+            let Some(normal) = surface.normal_at(c) else {
+                continue;
+            };
+            // Signed area in the plane normal to the host at the loop: negative for a hole.
+            let (a, _) = profile::area_centroid(&plane_points(&pts3, normal));
+            // A curved host surrounds its features: a narrow band (a countersink's 45-degree
+            // cone, which a sphere fits to 2% over its 2.8 mm width) has its own ends as its
+            // only loops, one of which turns as a hole would, enclosing more than a quarter of
+            // the band's area (50 mm^2 of 88); a dome's r 4 hole encloses 2% of the dome.
+            if surface.radius().is_some() && MIN_HOST_AREA_RATIO * a.abs() > patch.area {
+                continue;
+            }
             if a < 0.0 {
                 out.push(Loop {
                     patch: p as u32,
                     halfedges: lp,
+                    normal,
                 });
             }
         }
@@ -159,10 +195,22 @@ pub fn find(
     let mut seen: BTreeSet<Vec<u32>> = BTreeSet::new();
     let mut found: Vec<RimFeature> = Vec::new();
     for (li, l) in loops.iter().enumerate() {
-        let n = patches.patches[l.patch as usize].normal;
+        let n = l.normal;
         let Some(region) = flood_beyond(mesh, patches, &loops, li, &rim_of, max_area) else {
             continue;
         };
+        let host = patches.patches[l.patch as usize]
+            .surface
+            .expect("inner loops lie on fitted surfaces");
+        if !matches!(host, Surface::Plane { .. }) {
+            let Some(f) = super::curved::feature(mesh, patches, &loops, li, region, host) else {
+                continue;
+            };
+            if seen.insert(f.triangles.clone()) {
+                found.push(f);
+            }
+            continue;
+        }
         // Rim geometry: its vertices lie in the host plane, at offset d0 along n.
         let rim_pts: Vec<[f64; 3]> = l
             .halfedges
@@ -173,7 +221,7 @@ pub fn find(
         let vertices = mesh.vertices_of(&region.triangles);
         let (kind, offsets) = side_of_host(mesh, &vertices, n, d0);
         let through_host = match kind {
-            FeatureKind::Pocket => through_partner(patches, &loops, &region.touched, n),
+            FeatureKind::Pocket => through_partner(&loops, &region.touched, n),
             _ => None,
         };
         let (height, cap) = match through_host {
@@ -251,6 +299,7 @@ pub fn find(
             triangles: region.triangles,
             rim_agreement: rim_agreement(mesh, patches, l, kind),
             host_patch: l.patch,
+            host,
             parent: None,
         });
     }
@@ -289,14 +338,14 @@ fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
 pub const DRAFT_DEG: f64 = 1.0;
 
 /// `points` in the plane normal to `n`, in its canonical basis.
-fn plane_points(points: &[[f64; 3]], n: [f64; 3]) -> Vec<[f64; 2]> {
+pub(super) fn plane_points(points: &[[f64; 3]], n: [f64; 3]) -> Vec<[f64; 2]> {
     let (u, v) = plane_basis(n);
     points.iter().map(|&p| [dot(p, u), dot(p, v)]).collect()
 }
 
 /// The point at plane coordinates `q` on the plane `dot(n, p) = d` (the inverse of
 /// [`plane_points`] on that plane).
-fn lift(q: [f64; 2], n: [f64; 3], d: f64) -> [f64; 3] {
+pub(super) fn lift(q: [f64; 2], n: [f64; 3], d: f64) -> [f64; 3] {
     let (u, v) = plane_basis(n);
     let mut p = scale(n, d);
     for k in 0..3 {
@@ -306,7 +355,7 @@ fn lift(q: [f64; 2], n: [f64; 3], d: f64) -> [f64; 3] {
 }
 
 /// Length of a closed polygon.
-fn perimeter(p: &[[f64; 2]]) -> f64 {
+pub(super) fn perimeter(p: &[[f64; 2]]) -> f64 {
     (0..p.len())
         .map(|i| {
             let (a, b) = (p[i], p[(i + 1) % p.len()]);
@@ -316,7 +365,7 @@ fn perimeter(p: &[[f64; 2]]) -> f64 {
 }
 
 /// Every rim halfedge and its twin, with the index of its loop: the floods stop there.
-fn rim_halfedges(patches: &Patches, loops: &[Loop]) -> BTreeMap<u32, usize> {
+pub(super) fn rim_halfedges(patches: &Patches, loops: &[Loop]) -> BTreeMap<u32, usize> {
     let mut rim_of = BTreeMap::new();
     for (i, l) in loops.iter().enumerate() {
         for &h in &l.halfedges {
@@ -331,19 +380,19 @@ fn rim_halfedges(patches: &Patches, loops: &[Loop]) -> BTreeMap<u32, usize> {
 }
 
 /// The triangles beyond a rim, and the other rims that bound them.
-struct Region {
+pub(super) struct Region {
     /// Triangles reached from the rim without entering the host face or crossing a rim,
     /// ascending.
-    triangles: Vec<u32>,
+    pub(super) triangles: Vec<u32>,
     /// Loops (indices) whose rim the region ends on, seen from beyond them (not from their
     /// own face): a through hole's far end.
-    touched: BTreeSet<usize>,
+    pub(super) touched: BTreeSet<usize>,
 }
 
 /// Floods from the triangles across loop `li` without entering its host face or crossing any
 /// rim. `None` when the rim is open (a mesh border), the region is empty, or it grows past
 /// `max_area` (the loop outlines a step, not a feature).
-fn flood_beyond(
+pub(super) fn flood_beyond(
     mesh: &Mesh,
     patches: &Patches,
     loops: &[Loop],
@@ -399,7 +448,12 @@ fn flood_beyond(
 
 /// Whether the region rises above the host plane (`n`, offset `d0`) or sinks below it, by the
 /// mean signed offset of its vertices; with each vertex's offset.
-fn side_of_host(mesh: &Mesh, vertices: &[u32], n: [f64; 3], d0: f64) -> (FeatureKind, Vec<f64>) {
+pub(super) fn side_of_host(
+    mesh: &Mesh,
+    vertices: &[u32],
+    n: [f64; 3],
+    d0: f64,
+) -> (FeatureKind, Vec<f64>) {
     let offsets: Vec<f64> = vertices
         .iter()
         .map(|&v| dot(n, mesh.positions[v as usize]) - d0)
@@ -413,10 +467,9 @@ fn side_of_host(mesh: &Mesh, vertices: &[u32], n: [f64; 3], d0: f64) -> (Feature
     (kind, offsets)
 }
 
-/// A pocket is through when its region also ends on the rim of a face whose normal opposes
-/// the host's (within about 14 degrees): that loop's index.
-fn through_partner(
-    patches: &Patches,
+/// A pocket is through when its region also ends on a rim whose host normal opposes this
+/// one's (within about 14 degrees): that loop's index.
+pub(super) fn through_partner(
     loops: &[Loop],
     touched: &BTreeSet<usize>,
     n: [f64; 3],
@@ -424,12 +477,12 @@ fn through_partner(
     touched
         .iter()
         .copied()
-        .find(|&o| dot(patches.patches[loops[o].patch as usize].normal, n) < -0.97)
+        .find(|&o| dot(loops[o].normal, n) < -0.97)
 }
 
 /// Fraction of the rim's length whose turn agrees with `kind`: concave (the surface beyond
 /// rises off the host) for a protrusion, convex for a pocket.
-fn rim_agreement(mesh: &Mesh, patches: &Patches, l: &Loop, kind: FeatureKind) -> f64 {
+pub(super) fn rim_agreement(mesh: &Mesh, patches: &Patches, l: &Loop, kind: FeatureKind) -> f64 {
     let (mut agree, mut length) = (0.0, 0.0);
     for &h in &l.halfedges {
         let (a, b) = endpoints(mesh, h);
@@ -467,7 +520,7 @@ pub fn canonical(n: [f64; 3]) -> bool {
 /// Height of a feature: the distance from the host plane to its cap, the planar face of the
 /// region parallel to the host and farthest from it (averaged over the cap's vertices, which is
 /// robust to vertex noise), with that face; without such a cap, the farthest vertex.
-fn cap_height(
+pub(super) fn cap_height(
     mesh: &Mesh,
     patches: &Patches,
     triangles: &[u32],

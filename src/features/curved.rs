@@ -1,0 +1,193 @@
+//! Features on curved hosts: holes, keyways and bosses on a shaft's cylinder or a dome's
+//! sphere ([`super::surfaces`] fits the host).
+//!
+//! On a planar host the feature's direction is the host's normal and its height the distance
+//! from the host plane to its cap. On a curved host neither holds: the host's normal turns
+//! along the rim, and the rim is not planar. Here:
+//! - direction: the feature's own axis, the direction most orthogonal to its walls' normals
+//!   (a hole's or boss's cylinder, a keyway's sides and round ends are all parallel to it),
+//!   replaced by its cap's normal (floor or tip) when the feature has a planar cap within 10
+//!   degrees of it (a cap's mean normal averages more triangles than a thin wall's);
+//! - height: the extent of the feature's surface along that direction (report-v1: from the
+//!   floor to the rim's highest point for a pocket, from the base's lowest point to the tip for
+//!   a protrusion);
+//! - cross-section: the section at mid-height, normal to the direction;
+//! - kind: the side of the host surface its vertices lie on (signed distance, not a tangent
+//!   plane, so a long keyway on a thin shaft is still below its host).
+
+use super::patches::{Patches, endpoints};
+use super::profile::{self, area_centroid};
+use super::rims::{
+    DRAFT_DEG, Loop, Region, RimFeature, canonical, cap_height, lift, perimeter, plane_points,
+    rim_agreement, through_partner,
+};
+use super::section::{self, FeatureShape, cap_measures};
+use super::surfaces::{Surface, extrusion_axis};
+use crate::geom::{add, dot, scale};
+use crate::mesh::Mesh;
+use crate::report::FeatureKind;
+
+/// Triangles whose normal is within this cosine of orthogonal to the host normal are the
+/// feature's walls for the axis fit (60 degrees from the host's normal and beyond).
+const WALL_COS: f64 = 0.5;
+
+/// A planar cap whose normal is within this many degrees of the walls' axis gives the
+/// direction.
+const CAP_DEG: f64 = 10.0;
+
+/// The feature beyond loop `li` on the curved `host`; `None` when it cannot be measured (no
+/// mid-height section and no usable rim) or when it is the far end of a through hole whose
+/// other end is kept.
+pub(super) fn feature(
+    mesh: &Mesh,
+    patches: &Patches,
+    loops: &[Loop],
+    li: usize,
+    region: Region,
+    host: Surface,
+) -> Option<RimFeature> {
+    let l = &loops[li];
+    let n = l.normal;
+    let vertices = mesh.vertices_of(&region.triangles);
+    let mean: f64 = vertices
+        .iter()
+        .map(|&v| host.signed_distance(mesh.positions[v as usize]))
+        .sum::<f64>()
+        / vertices.len() as f64;
+    let kind = if mean > 0.0 {
+        FeatureKind::Protrusion
+    } else {
+        FeatureKind::Pocket
+    };
+    let through_host = match kind {
+        FeatureKind::Pocket => through_partner(loops, &region.touched, n),
+        _ => None,
+    };
+    if through_host.is_some() && !canonical(n) {
+        return None;
+    }
+    let direction = axis(mesh, patches, &region.triangles, n);
+    let along = |v: &u32| dot(direction, mesh.positions[*v as usize]);
+    let lo = vertices.iter().map(along).fold(f64::INFINITY, f64::min);
+    let hi = vertices.iter().map(along).fold(f64::NEG_INFINITY, f64::max);
+    let height = hi - lo;
+    if !(height > 0.0) {
+        return None;
+    }
+    let rim_pts: Vec<[f64; 3]> = l
+        .halfedges
+        .iter()
+        .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
+        .collect();
+    let rim_along = rim_pts.iter().map(|&p| dot(direction, p));
+    let (d0, sign) = match kind {
+        // From the base's lowest point up; from the rim's highest point down.
+        FeatureKind::Protrusion => (rim_along.fold(f64::INFINITY, f64::min), 1.0),
+        _ => (rim_along.fold(f64::NEG_INFINITY, f64::max), -1.0),
+    };
+    let offsets: Vec<f64> = vertices.iter().map(|v| along(v) - d0).collect();
+    let (_, cap) = cap_height(
+        mesh,
+        patches,
+        &region.triangles,
+        direction,
+        d0,
+        kind,
+        &offsets,
+    );
+    let rim2 = plane_points(&rim_pts, direction);
+    let shape = FeatureShape {
+        triangles: &region.triangles,
+        n: direction,
+        d0,
+        sign,
+        height,
+        rim: (area_centroid(&rim2).0.abs(), perimeter(&rim2)),
+        cap: cap
+            .filter(|&c| !loops.iter().any(|l| l.patch == c))
+            .map(|c| cap_measures(mesh, &patches.patches[c as usize].triangles, direction)),
+        through: through_host.is_some(),
+    };
+    let walls = section::walls(mesh, &shape);
+    let (profile, outline) = match &walls {
+        Some(w) => {
+            // As for blended walls on a plane (rims): simplified to 0.5% of the section's size.
+            let eps = 0.005 * w.mid.area.sqrt();
+            let d = d0 + sign * 0.5 * height;
+            (
+                profile::classify(&section::simplify(&w.mid.outline, eps)),
+                w.mid
+                    .outline
+                    .iter()
+                    .map(|&q| lift(q, direction, d))
+                    .collect(),
+            )
+        }
+        None => (profile::classify(&rim2), rim_pts.clone()),
+    };
+    // Where the axis through the profile's centroid meets the host, on the rim's side.
+    let rim_centre = scale(
+        rim_pts.iter().fold([0.0; 3], |s, &p| add(s, p)),
+        1.0 / rim_pts.len() as f64,
+    );
+    let on_axis = lift(profile.centroid, direction, d0);
+    let base_point = host
+        .intersect(on_axis, direction, rim_centre)
+        .unwrap_or(on_axis);
+    Some(RimFeature {
+        kind,
+        through: through_host.is_some(),
+        direction,
+        height,
+        base_point,
+        profile,
+        draft_deg: walls.as_ref().map(|w| {
+            if w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg) {
+                w.draft_deg
+            } else {
+                0.0
+            }
+        }),
+        // The blend reading compares the rim's polygon with the sections, which needs a
+        // planar rim: not reported on curved hosts.
+        blends: None,
+        outline,
+        vertices,
+        triangles: region.triangles,
+        rim_agreement: rim_agreement(mesh, patches, l, kind),
+        host_patch: l.patch,
+        host,
+        parent: None,
+    })
+}
+
+/// The feature's axis, pointing to the side of the host normal `n`: its walls' extrusion
+/// direction, or its planar cap's normal when one lies within [`CAP_DEG`] of that; `n` itself
+/// when the walls define no direction (a shallow dimple).
+fn axis(mesh: &Mesh, patches: &Patches, triangles: &[u32], n: [f64; 3]) -> [f64; 3] {
+    let walls: Vec<(f64, [f64; 3])> = triangles
+        .iter()
+        .map(|&f| (mesh.face_area(f as usize), patches.normals[f as usize]))
+        .filter(|&(_, m)| dot(m, n).abs() < WALL_COS)
+        .collect();
+    let toward = |a: [f64; 3]| if dot(a, n) < 0.0 { scale(a, -1.0) } else { a };
+    let fitted = match extrusion_axis(&walls) {
+        // A well-defined extrusion (eigenvalue ratio under 0.1) roughly along the host's
+        // normal (within 60 degrees).
+        Some((a, ratio)) if ratio < 0.1 && dot(a, n).abs() > 0.5 => toward(a),
+        _ => n,
+    };
+    // The planar caps wholly inside the region, largest first.
+    let mut by_patch: std::collections::BTreeMap<u32, usize> = Default::default();
+    for &f in triangles {
+        *by_patch.entry(patches.of_triangle[f as usize]).or_insert(0) += 1;
+    }
+    let cos_cap = CAP_DEG.to_radians().cos();
+    by_patch
+        .iter()
+        .map(|(&p, &count)| (&patches.patches[p as usize], count))
+        .filter(|(p, count)| p.planar && *count == p.triangles.len())
+        .filter(|(p, _)| dot(p.normal, fitted).abs() > cos_cap)
+        .max_by(|a, b| a.0.area.total_cmp(&b.0.area))
+        .map_or(fitted, |(p, _)| toward(p.normal))
+}

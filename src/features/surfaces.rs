@@ -1,0 +1,551 @@
+//! Surface primitives fitted to a face of the part: the shape of a curved host (a shaft's
+//! cylinder, a dome's sphere) that features stand on or are cut into.
+//!
+//! The paper needs no host shape (its features are heat islands); the rim method does, to tell
+//! a feature's rim from the outline of its host and to measure the feature from the host's
+//! surface. Fits are closed-form least squares, so they cost one pass over the face:
+//! - cylinder: the axis is the direction most orthogonal to the face's normals (the smallest
+//!   eigenvector of their area-weighted scatter: a cylinder's normals are all orthogonal to its
+//!   axis), then a circle fitted (Kasa's algebraic fit) to the vertices projected on the plane
+//!   normal to it;
+//! - sphere: the algebraic fit `|p|^2 + D.p + F = 0` to the vertices.
+//!
+//! A fit is accepted when the vertices' RMS distance to the surface is under
+//! [`MAX_RMS_FRACTION`] of the radius and the face normals agree with the surface's within
+//! [`MAX_NORMAL_DEG`] on average; a face that fits neither (a fillet strip, a torus) has no
+//! primitive here and hosts no feature.
+
+use crate::geom::{add, dot, norm, normalize, scale, sub};
+use crate::mesh::Mesh;
+
+/// RMS distance of the face's vertices to a fitted surface, as a fraction of its radius, above
+/// which the fit is refused: 2% (a 2 mm mesh of an r 12 shaft has chords 0.04 mm inside the
+/// surface, 0.3%; the noisy fixtures' sigma of 0.05 mm is 0.4%; a torus fillet of radius 3 on
+/// an r 10 boss read as one cylinder is off by 15%).
+pub const MAX_RMS_FRACTION: f64 = 0.02;
+
+/// Mean angle between the face's triangle normals and the fitted surface's normal, above which
+/// the fit is refused (degrees). A 2 mm chord on an r 12 cylinder turns by 4.8 degrees across
+/// its triangle, so its face normals lie within 2.4 degrees of the surface's at their centroids.
+pub const MAX_NORMAL_DEG: f64 = 8.0;
+
+/// A face's surface, when it is one of the primitives a host can be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Surface {
+    /// A plane `dot(normal, p) = offset`.
+    Plane {
+        /// Unit normal, pointing out of the material.
+        normal: [f64; 3],
+        /// Offset along the normal, mesh units.
+        offset: f64,
+    },
+    /// A circular cylinder.
+    Cylinder {
+        /// A point of the axis (the vertices' centroid projected on it).
+        point: [f64; 3],
+        /// Unit axis direction (sign arbitrary).
+        axis: [f64; 3],
+        /// Radius, mesh units.
+        radius: f64,
+        /// +1 when the face's normals point away from the axis (a shaft), -1 toward it (a bore).
+        outward: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Centre.
+        center: [f64; 3],
+        /// Radius, mesh units.
+        radius: f64,
+        /// +1 when the normals point away from the centre (a dome), -1 toward it (a cup).
+        outward: f64,
+    },
+}
+
+impl Surface {
+    /// The report-v1 name of the shape.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Surface::Plane { .. } => "plane",
+            Surface::Cylinder { .. } => "cylinder",
+            Surface::Sphere { .. } => "sphere",
+        }
+    }
+
+    /// The unit normal of the surface at (or nearest to) `p`, out of the material; `None` on
+    /// the axis of a cylinder or at the centre of a sphere.
+    pub fn normal_at(&self, p: [f64; 3]) -> Option<[f64; 3]> {
+        match *self {
+            Surface::Plane { normal, .. } => Some(normal),
+            Surface::Cylinder {
+                point,
+                axis,
+                outward,
+                ..
+            } => {
+                let d = sub(p, point);
+                let r = sub(d, scale(axis, dot(d, axis)));
+                let l = norm(r);
+                (l > 0.0).then(|| scale(r, outward / l))
+            }
+            Surface::Sphere {
+                center, outward, ..
+            } => {
+                let r = sub(p, center);
+                let l = norm(r);
+                (l > 0.0).then(|| scale(r, outward / l))
+            }
+        }
+    }
+
+    /// Signed distance of `p` to the surface, positive out of the material (above a shaft,
+    /// inside a bore).
+    pub fn signed_distance(&self, p: [f64; 3]) -> f64 {
+        match *self {
+            Surface::Plane { normal, offset } => dot(normal, p) - offset,
+            Surface::Cylinder {
+                point,
+                axis,
+                radius,
+                outward,
+            } => {
+                let d = sub(p, point);
+                outward * (norm(sub(d, scale(axis, dot(d, axis)))) - radius)
+            }
+            Surface::Sphere {
+                center,
+                radius,
+                outward,
+            } => outward * (norm(sub(p, center)) - radius),
+        }
+    }
+
+    /// Distance from the axis of a cylinder or the centre of a sphere (0 for a plane): a rim
+    /// whose centroid is much nearer than the radius winds around the host (a shaft's end).
+    pub fn radial_distance(&self, p: [f64; 3]) -> f64 {
+        match *self {
+            Surface::Plane { .. } => 0.0,
+            Surface::Cylinder { point, axis, .. } => {
+                let d = sub(p, point);
+                norm(sub(d, scale(axis, dot(d, axis))))
+            }
+            Surface::Sphere { center, .. } => norm(sub(p, center)),
+        }
+    }
+
+    /// The radius (`None` for a plane).
+    pub fn radius(&self) -> Option<f64> {
+        match *self {
+            Surface::Plane { .. } => None,
+            Surface::Cylinder { radius, .. } | Surface::Sphere { radius, .. } => Some(radius),
+        }
+    }
+
+    /// The point where the line `o + s d` meets the surface nearest to `near`, if it does.
+    pub fn intersect(&self, o: [f64; 3], d: [f64; 3], near: [f64; 3]) -> Option<[f64; 3]> {
+        // Roots of a s^2 + b s + c = 0.
+        let (a, b, c) = match *self {
+            Surface::Plane { normal, offset } => {
+                let den = dot(normal, d);
+                if den.abs() < 1e-12 {
+                    return None;
+                }
+                return Some(add(o, scale(d, (offset - dot(normal, o)) / den)));
+            }
+            Surface::Cylinder {
+                point,
+                axis,
+                radius,
+                ..
+            } => {
+                let w = sub(o, point);
+                let wp = sub(w, scale(axis, dot(w, axis)));
+                let dp = sub(d, scale(axis, dot(d, axis)));
+                (
+                    dot(dp, dp),
+                    2.0 * dot(wp, dp),
+                    dot(wp, wp) - radius * radius,
+                )
+            }
+            Surface::Sphere { center, radius, .. } => {
+                let w = sub(o, center);
+                (dot(d, d), 2.0 * dot(w, d), dot(w, w) - radius * radius)
+            }
+        };
+        let disc = b * b - 4.0 * a * c;
+        if a <= 0.0 || disc < 0.0 {
+            return None;
+        }
+        let q = disc.sqrt();
+        [(-b - q) / (2.0 * a), (-b + q) / (2.0 * a)]
+            .into_iter()
+            .map(|s| add(o, scale(d, s)))
+            .min_by(|p, q| norm(sub(*p, near)).total_cmp(&norm(sub(*q, near))))
+    }
+}
+
+/// Eigenvalues (ascending) and unit eigenvectors of a symmetric 3 x 3 matrix.
+pub fn sym3_eigen(m: [[f64; 3]; 3]) -> Option<([f64; 3], [[f64; 3]; 3])> {
+    let a = faer::Mat::<f64>::from_fn(3, 3, |i, j| m[i][j]);
+    let eig = a.self_adjoint_eigen(faer::Side::Lower).ok()?;
+    let (s, u) = (eig.S(), eig.U());
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| s[i].total_cmp(&s[j]));
+    let vals = order.map(|i| s[i]);
+    let vecs = order.map(|i| [u[(0, i)], u[(1, i)], u[(2, i)]]);
+    Some((vals, vecs))
+}
+
+/// Solves the symmetric positive system `a x = b` (normal equations of a small fit).
+fn solve<const N: usize>(a: [[f64; N]; N], b: [f64; N]) -> Option<[f64; N]> {
+    let m = faer::Mat::<f64>::from_fn(N, N, |i, j| a[i][j]);
+    let lu = m.partial_piv_lu();
+    let rhs = faer::Mat::<f64>::from_fn(N, 1, |i, _| b[i]);
+    use faer::linalg::solvers::Solve;
+    let x = lu.solve(&rhs);
+    let out: [f64; N] = std::array::from_fn(|i| x[(i, 0)]);
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+/// A triangle of a face as the fits see it: area, unit normal, centroid.
+type Facet = (f64, [f64; 3], [f64; 3]);
+
+/// The face's vertices (each once) and its triangles' areas and unit normals.
+fn face_samples(
+    mesh: &Mesh,
+    triangles: &[u32],
+    normals: &[[f64; 3]],
+) -> (Vec<[f64; 3]>, Vec<Facet>) {
+    let verts: Vec<[f64; 3]> = mesh
+        .vertices_of(triangles)
+        .iter()
+        .map(|&v| mesh.positions[v as usize])
+        .collect();
+    let tris = triangles
+        .iter()
+        .map(|&f| {
+            let [a, b, c] = mesh.corners(f as usize);
+            let centre = scale(add(a, add(b, c)), 1.0 / 3.0);
+            (mesh.face_area(f as usize), normals[f as usize], centre)
+        })
+        .collect();
+    (verts, tris)
+}
+
+/// Fits a cylinder or a sphere to a curved face (`triangles`, with `normals` per triangle of
+/// the mesh); `None` when neither fits (see the module's thresholds).
+pub fn fit_curved(mesh: &Mesh, triangles: &[u32], normals: &[[f64; 3]]) -> Option<Surface> {
+    let (verts, tris) = face_samples(mesh, triangles, normals);
+    if verts.len() < 6 {
+        return None;
+    }
+    let area: f64 = tris.iter().map(|t| t.0).sum();
+    if area <= 0.0 {
+        return None;
+    }
+    let mut s = [[0.0; 3]; 3];
+    for &(a, n, _) in &tris {
+        for i in 0..3 {
+            for j in 0..3 {
+                s[i][j] += a * n[i] * n[j] / area;
+            }
+        }
+    }
+    let (vals, vecs) = sym3_eigen(s)?;
+    let flat = plane_rms(&verts)?;
+    // A cylinder's normals span a plane: the smallest eigenvalue is ~0 (exactly 0 for a
+    // perfect one). 0.02 is a mean |cos| of 0.14 (8 degrees) off the plane.
+    let candidates = [
+        (vals[0] < 0.02)
+            .then(|| fit_cylinder(&verts, vecs[0]))
+            .flatten(),
+        fit_sphere(&verts),
+    ];
+    candidates
+        .into_iter()
+        .flatten()
+        .filter(|surf| accepts(surf, &verts, &tris))
+        // Model selection: a curved fit must explain the face much better than a plane does
+        // (a noisy flat face fits a sphere of radius 350 to its noise, as well as a plane).
+        .filter(|surf| rms(surf, &verts) < MAX_RMS_OF_PLANE * flat)
+        .min_by(|a, b| rms(a, &verts).total_cmp(&rms(b, &verts)))
+        .map(|surf| oriented(surf, &tris))
+}
+
+/// A curved fit is kept only when its RMS distance is under this fraction of the best plane's.
+pub const MAX_RMS_OF_PLANE: f64 = 0.25;
+
+/// RMS distance of `verts` to their least-squares plane.
+fn plane_rms(verts: &[[f64; 3]]) -> Option<f64> {
+    let n = verts.len() as f64;
+    let c = scale(verts.iter().fold([0.0; 3], |s, &p| add(s, p)), 1.0 / n);
+    let mut m = [[0.0; 3]; 3];
+    for &p in verts {
+        let d = sub(p, c);
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += d[i] * d[j] / n;
+            }
+        }
+    }
+    let (vals, _) = sym3_eigen(m)?;
+    Some(vals[0].max(0.0).sqrt())
+}
+
+/// RMS distance of `verts` to `surf`.
+fn rms(surf: &Surface, verts: &[[f64; 3]]) -> f64 {
+    (verts
+        .iter()
+        .map(|&p| surf.signed_distance(p).powi(2))
+        .sum::<f64>()
+        / verts.len() as f64)
+        .sqrt()
+}
+
+/// Whether `surf` is close to the vertices and its normals to the face's.
+fn accepts(surf: &Surface, verts: &[[f64; 3]], tris: &[Facet]) -> bool {
+    let Some(r) = surf.radius() else { return true };
+    if !(r.is_finite() && r > 0.0) || rms(surf, verts) > MAX_RMS_FRACTION * r {
+        return false;
+    }
+    let (mut w, mut dev) = (0.0, 0.0);
+    for &(a, n, c) in tris {
+        if let Some(m) = surf.normal_at(c) {
+            dev += a * dot(n, m).abs().min(1.0).acos();
+            w += a;
+        }
+    }
+    w > 0.0 && (dev / w).to_degrees() < MAX_NORMAL_DEG
+}
+
+/// `surf` with `outward` set from the face's normals.
+fn oriented(surf: Surface, tris: &[Facet]) -> Surface {
+    let vote: f64 = tris
+        .iter()
+        .filter_map(|&(a, n, c)| surf.normal_at(c).map(|m| a * dot(n, m)))
+        .sum();
+    let sign = if vote >= 0.0 { 1.0 } else { -1.0 };
+    match surf {
+        Surface::Cylinder {
+            point,
+            axis,
+            radius,
+            outward,
+        } => Surface::Cylinder {
+            point,
+            axis,
+            radius,
+            outward: outward * sign,
+        },
+        Surface::Sphere {
+            center,
+            radius,
+            outward,
+        } => Surface::Sphere {
+            center,
+            radius,
+            outward: outward * sign,
+        },
+        plane => plane,
+    }
+}
+
+/// The cylinder of axis direction `axis` through `verts`: Kasa's circle fit in the plane
+/// normal to the axis.
+fn fit_cylinder(verts: &[[f64; 3]], axis: [f64; 3]) -> Option<Surface> {
+    let axis = normalize(axis);
+    let (u, v) = crate::geom::plane_basis(axis);
+    let n = verts.len() as f64;
+    let c0 = scale(verts.iter().fold([0.0; 3], |s, &p| add(s, p)), 1.0 / n);
+    // Minimise sum (x^2 + y^2 + D x + E y + F)^2 over centred coordinates.
+    let (mut a, mut b) = ([[0.0; 3]; 3], [0.0; 3]);
+    for &p in verts {
+        let d = sub(p, c0);
+        let (x, y) = (dot(d, u), dot(d, v));
+        let row = [x, y, 1.0];
+        let rhs = -(x * x + y * y);
+        for i in 0..3 {
+            for j in 0..3 {
+                a[i][j] += row[i] * row[j];
+            }
+            b[i] += row[i] * rhs;
+        }
+    }
+    let [dd, ee, ff] = solve(a, b)?;
+    let (cx, cy) = (-dd / 2.0, -ee / 2.0);
+    let r2 = cx * cx + cy * cy - ff;
+    if r2 <= 0.0 {
+        return None;
+    }
+    Some(Surface::Cylinder {
+        point: add(c0, add(scale(u, cx), scale(v, cy))),
+        axis,
+        radius: r2.sqrt(),
+        outward: 1.0,
+    })
+}
+
+/// The sphere through `verts`: the algebraic fit `|p|^2 + D.p + F = 0` on centred coordinates.
+fn fit_sphere(verts: &[[f64; 3]]) -> Option<Surface> {
+    let n = verts.len() as f64;
+    let c0 = scale(verts.iter().fold([0.0; 3], |s, &p| add(s, p)), 1.0 / n);
+    let (mut a, mut b) = ([[0.0; 4]; 4], [0.0; 4]);
+    for &p in verts {
+        let d = sub(p, c0);
+        let row = [d[0], d[1], d[2], 1.0];
+        let rhs = -dot(d, d);
+        for i in 0..4 {
+            for j in 0..4 {
+                a[i][j] += row[i] * row[j];
+            }
+            b[i] += row[i] * rhs;
+        }
+    }
+    let [dx, dy, dz, f] = solve(a, b)?;
+    let c = [-dx / 2.0, -dy / 2.0, -dz / 2.0];
+    let r2 = dot(c, c) - f;
+    if r2 <= 0.0 {
+        return None;
+    }
+    Some(Surface::Sphere {
+        center: add(c0, c),
+        radius: r2.sqrt(),
+        outward: 1.0,
+    })
+}
+
+/// The direction most orthogonal to the area-weighted normals of `triangles` (an extrusion's
+/// walls are all parallel to it), with the ratio of its eigenvalue to the next (small when the
+/// walls define it well).
+pub fn extrusion_axis(triangles: &[(f64, [f64; 3])]) -> Option<([f64; 3], f64)> {
+    let total: f64 = triangles.iter().map(|t| t.0).sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let mut s = [[0.0; 3]; 3];
+    for &(a, n) in triangles {
+        for i in 0..3 {
+            for j in 0..3 {
+                s[i][j] += a * n[i] * n[j] / total;
+            }
+        }
+    }
+    let (vals, vecs) = sym3_eigen(s)?;
+    (vals[1] > 0.0).then(|| (normalize(vecs[0]), vals[0] / vals[1]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+
+    /// A closed tube (no caps): `n` segments around, `m` along, radius `r`, length `l`, along
+    /// `axis` through `o`.
+    fn tube(n: usize, m: usize, r: f64, l: f64, o: [f64; 3], axis: [f64; 3]) -> Mesh {
+        let axis = normalize(axis);
+        let (u, v) = crate::geom::plane_basis(axis);
+        let mut positions = Vec::new();
+        for j in 0..=m {
+            for i in 0..n {
+                let a = i as f64 * std::f64::consts::TAU / n as f64;
+                let p = add(
+                    o,
+                    add(
+                        scale(axis, l * j as f64 / m as f64),
+                        add(scale(u, r * a.cos()), scale(v, r * a.sin())),
+                    ),
+                );
+                positions.push(p);
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..m {
+            for i in 0..n {
+                let (a, b) = ((j * n + i) as u32, (j * n + (i + 1) % n) as u32);
+                let (c, d) = (a + n as u32, b + n as u32);
+                triangles.push([a, b, d]);
+                triangles.push([a, d, c]);
+            }
+        }
+        Mesh::new(positions, triangles)
+    }
+
+    fn normals(m: &Mesh) -> Vec<[f64; 3]> {
+        (0..m.n_faces()).map(|f| m.face_normal(f)).collect()
+    }
+
+    #[test]
+    fn a_tessellated_shaft_off_the_axes_fits_its_cylinder() {
+        let axis = normalize([1.0, 0.35, 0.2]);
+        let m = tube(40, 20, 12.0, 80.0, [3.0, -2.0, 5.0], axis);
+        let all: Vec<u32> = (0..m.n_faces() as u32).collect();
+        let s = fit_curved(&m, &all, &normals(&m)).expect("a cylinder");
+        let Surface::Cylinder {
+            axis: a,
+            radius,
+            outward,
+            point,
+        } = s
+        else {
+            panic!("{s:?}")
+        };
+        assert!(dot(a, axis).abs() > 1.0 - 1e-9, "{a:?}");
+        // Vertices on the circle of radius 12; the chords' midpoints lie inside by r(1 - cos
+        // (pi / 40)) = 0.037: the fit sits between.
+        assert!((radius - 12.0).abs() < 0.04, "{radius}");
+        assert_eq!(outward, 1.0);
+        // The axis passes through the tube's axis line.
+        let d = sub(point, [3.0, -2.0, 5.0]);
+        assert!(norm(sub(d, scale(axis, dot(d, axis)))) < 1e-6);
+        // A point 1 mm outside the surface is at +1.
+        let p = add(
+            [3.0, -2.0, 5.0],
+            scale(crate::geom::plane_basis(axis).0, 13.0),
+        );
+        assert!((s.signed_distance(p) - 1.0).abs() < 0.05);
+    }
+
+    #[test]
+    fn a_sphere_fits_as_a_sphere_and_a_torus_fits_nothing() {
+        let mut sphere = crate::mesh::primitives::icosphere(20.0, 3);
+        for p in sphere.positions.iter_mut() {
+            *p = add(*p, [1.0, 2.0, 3.0]);
+        }
+        let all: Vec<u32> = (0..sphere.n_faces() as u32).collect();
+        let s = fit_curved(&sphere, &all, &normals(&sphere)).expect("a sphere");
+        let Surface::Sphere { center, radius, .. } = s else {
+            panic!("{s:?}")
+        };
+        assert!(norm(sub(center, [1.0, 2.0, 3.0])) < 1e-6);
+        assert!((radius - 20.0).abs() < 0.2, "{radius}");
+        let torus = crate::mesh::primitives::torus(10.0, 3.0, 48, 16);
+        let all: Vec<u32> = (0..torus.n_faces() as u32).collect();
+        assert_eq!(fit_curved(&torus, &all, &normals(&torus)), None);
+    }
+
+    #[test]
+    fn lines_meet_cylinders_and_spheres_where_expected() {
+        let c = Surface::Cylinder {
+            point: [0.0; 3],
+            axis: [0.0, 0.0, 1.0],
+            radius: 5.0,
+            outward: 1.0,
+        };
+        let p = c
+            .intersect([0.0, 0.0, 2.0], [1.0, 0.0, 0.0], [4.0, 0.0, 2.0])
+            .unwrap();
+        assert!(norm(sub(p, [5.0, 0.0, 2.0])) < 1e-12);
+        let s = Surface::Sphere {
+            center: [0.0; 3],
+            radius: 2.0,
+            outward: 1.0,
+        };
+        let p = s
+            .intersect([0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -3.0, 0.0])
+            .unwrap();
+        assert!(norm(sub(p, [0.0, -2.0, 0.0])) < 1e-12);
+        assert_eq!(
+            c.intersect([0.0, 9.0, 0.0], [1.0, 0.0, 0.0], [0.0; 3]),
+            None
+        );
+    }
+}
