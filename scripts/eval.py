@@ -18,6 +18,10 @@ matched features where both truth and report give `draft_deg`, straight walls in
     python3 scripts/eval.py [--fixtures fixtures] [--bin target/release/shape-terra]
                             [--variants uniform2,raw] [--min-f1 0.95] [-- extra recognize flags]
 
+`--variants` takes any variant names found in the truth files (uniform2, raw, noisy, scad,
+uniform1, scan); `--variants scan` evaluates the simulated scans (scripts/fixtures/scan.py),
+which scripts/test.sh's floor leaves out.
+
 Exit code 1 when --min-f1 is given and the overall F1 of any variant is below it.
 Plain python3, no dependencies.
 """
