@@ -179,6 +179,10 @@ struct feature {
     std::vector<std::uint32_t> vertices;
     /// The host's shape ("plane", "cylinder", ...; empty when the method reports none).
     std::string host_shape;
+    /// The host's axis (a cylinder's), when it has one.
+    std::optional<std::array<double, 3>> host_axis;
+    /// The host's radius (a cylinder's or sphere's), when it has one.
+    std::optional<double> host_radius;
     /// The id of the feature this one lies in or on, or -1.
     std::int64_t parent = -1;
     /// Wall taper in degrees, when the report gives it.
@@ -218,6 +222,19 @@ public:
         detail::check(st_report_feature_vertices(r, i, &v, &n));
         f.vertices.assign(v, v + n);
         f.host_shape = st_report_feature_host_shape(r, i);
+        {
+            std::array<double, 3> axis{};
+            bool has = false;
+            detail::check(st_report_feature_host_axis(r, i, axis.data(), &has));
+            if (has) {
+                f.host_axis = axis;
+            }
+            double radius = 0;
+            detail::check(st_report_feature_host_radius(r, i, &radius, &has));
+            if (has) {
+                f.host_radius = radius;
+            }
+        }
         detail::check(st_report_feature_parent(r, i, &f.parent));
         double draft = 0;
         bool known = false;

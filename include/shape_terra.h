@@ -657,6 +657,28 @@ const char *st_report_warning(const st_report *report, size_t k);
 const char *st_report_feature_host_shape(const st_report *report, size_t i);
 
 /**
+ * The axis (unit) of feature `i`'s host, when its shape has one (a cylinder): written to
+ * `axis[0..3]` with `*known` true; otherwise `*known` false and `axis` zeroed.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `axis` is NULL or writable for 3 doubles; `known` is
+ * NULL or writable.
+ */
+st_status st_report_feature_host_axis(const st_report *report, size_t i, double *axis, bool *known);
+
+/**
+ * The radius of feature `i`'s host (a cylinder or sphere), in mesh units, with `*known`
+ * true; `*known` false and `*radius` 0 for a plane or when the report gives no host.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `radius` and `known` are NULL or writable.
+ */
+st_status st_report_feature_host_radius(const st_report *report,
+                                        size_t i,
+                                        double *radius,
+                                        bool *known);
+
+/**
  * The id of the feature that feature `i` lies in or on (a counterbore for the hole in its
  * floor), or -1 when it has none.
  *

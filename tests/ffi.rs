@@ -254,6 +254,25 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                     host.to_str().unwrap(),
                     f.host.as_ref().map_or("", |h| h.shape.as_str())
                 );
+                let mut known = false;
+                let mut axis = [f64::NAN; 3];
+                assert_eq!(
+                    st_report_feature_host_axis(r, i, axis.as_mut_ptr(), &mut known),
+                    st_status::ST_OK
+                );
+                let want = f.host.as_ref().and_then(|h| h.axis);
+                assert_eq!(known, want.is_some());
+                assert!(
+                    same3(axis, want.unwrap_or([0.0; 3])),
+                    "{axis:?} vs {want:?}"
+                );
+                assert_eq!(
+                    st_report_feature_host_radius(r, i, &mut x, &mut known),
+                    st_status::ST_OK
+                );
+                let want = f.host.as_ref().and_then(|h| h.radius);
+                assert_eq!(known, want.is_some());
+                assert!(same_f64(x, want.unwrap_or(0.0)), "{x} vs {want:?}");
                 let mut parent = i64::MIN;
                 assert_eq!(
                     st_report_feature_parent(r, i, &mut parent),

@@ -539,7 +539,10 @@ fn features_on_a_shaft_are_recognized_with_their_own_axes() {
             for f in &r.features {
                 let host = f.host.as_ref().expect("a host");
                 assert_eq!(host.shape, "cylinder", "{name}");
-                assert!((host.radius.unwrap() - 14.0).abs() < 0.14, "{name}: {host:?}");
+                assert!(
+                    (host.radius.unwrap() - 14.0).abs() < 0.14,
+                    "{name}: {host:?}"
+                );
                 let a = host.axis.unwrap();
                 let c: f64 = (0..3).map(|k| a[k] * axis[k]).sum();
                 assert!(c.abs() > 0.5f64.to_radians().cos(), "{name}: axis {a:?}");

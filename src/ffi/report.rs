@@ -453,6 +453,53 @@ pub unsafe extern "C" fn st_report_feature_host_shape(
     })
 }
 
+/// The axis (unit) of feature `i`'s host, when its shape has one (a cylinder): written to
+/// `axis[0..3]` with `*known` true; otherwise `*known` false and `axis` zeroed.
+///
+/// # Safety
+/// `report` is NULL or a live report; `axis` is NULL or writable for 3 doubles; `known` is
+/// NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_host_axis(
+    report: *const st_report,
+    i: usize,
+    axis: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_feature_host_axis", [report, axis, known], {
+        let f = unsafe { &*report }.feature("st_report_feature_host_axis", i)?;
+        let a = f.host.as_ref().and_then(|h| h.axis);
+        unsafe {
+            std::ptr::copy_nonoverlapping(a.unwrap_or([0.0; 3]).as_ptr(), axis, 3);
+            *known = a.is_some();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The radius of feature `i`'s host (a cylinder or sphere), in mesh units, with `*known`
+/// true; `*known` false and `*radius` 0 for a plane or when the report gives no host.
+///
+/// # Safety
+/// `report` is NULL or a live report; `radius` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_host_radius(
+    report: *const st_report,
+    i: usize,
+    radius: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_feature_host_radius", [report, radius, known], {
+        let f = unsafe { &*report }.feature("st_report_feature_host_radius", i)?;
+        let r = f.host.as_ref().and_then(|h| h.radius);
+        unsafe {
+            *radius = r.unwrap_or(0.0);
+            *known = r.is_some();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
 /// The id of the feature that feature `i` lies in or on (a counterbore for the hole in its
 /// floor), or -1 when it has none.
 ///
