@@ -35,6 +35,12 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 pub fn norm(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }
+/// The mean of `points` (the origin for none).
+pub fn mean(points: &[[f64; 3]]) -> [f64; 3] {
+    let s = points.iter().fold([0.0; 3], |s, &p| add(s, p));
+    scale(s, 1.0 / points.len().max(1) as f64)
+}
+
 /// `a / |a|`, or zero when `|a|` is zero.
 #[inline]
 pub fn normalize(a: [f64; 3]) -> [f64; 3] {

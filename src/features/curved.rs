@@ -23,7 +23,7 @@ use super::rims::{
 };
 use super::section::{self, FeatureShape, cap_measures};
 use super::surfaces::{Surface, extrusion_axis};
-use crate::geom::{add, dot, scale};
+use crate::geom::{dot, scale};
 use crate::mesh::Mesh;
 use crate::report::FeatureKind;
 
@@ -126,10 +126,7 @@ pub(super) fn feature(
         None => (profile::classify(&rim2), rim_pts.clone()),
     };
     // Where the axis through the profile's centroid meets the host, on the rim's side.
-    let rim_centre = scale(
-        rim_pts.iter().fold([0.0; 3], |s, &p| add(s, p)),
-        1.0 / rim_pts.len() as f64,
-    );
+    let rim_centre = crate::geom::mean(&rim_pts);
     let on_axis = lift(profile.centroid, direction, d0);
     let base_point = host
         .intersect(on_axis, direction, rim_centre)

@@ -128,10 +128,7 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
                 .iter()
                 .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
                 .collect();
-            let c = scale(
-                pts3.iter().fold([0.0; 3], |s, &q| crate::geom::add(s, q)),
-                1.0 / pts3.len() as f64,
-            );
+            let c = crate::geom::mean(&pts3);
             if let Some(r) = surface.radius() {
                 if surface.radial_distance(c) < MIN_RIM_RADIAL_FRACTION * r {
                     continue;

@@ -277,7 +277,7 @@ pub const MAX_RMS_OF_PLANE: f64 = 0.25;
 /// RMS distance of `verts` to their least-squares plane.
 fn plane_rms(verts: &[[f64; 3]]) -> Option<f64> {
     let n = verts.len() as f64;
-    let c = scale(verts.iter().fold([0.0; 3], |s, &p| add(s, p)), 1.0 / n);
+    let c = crate::geom::mean(verts);
     let mut m = [[0.0; 3]; 3];
     for &p in verts {
         let d = sub(p, c);
@@ -354,8 +354,7 @@ fn oriented(surf: Surface, tris: &[Facet]) -> Surface {
 fn fit_cylinder(verts: &[[f64; 3]], axis: [f64; 3]) -> Option<Surface> {
     let axis = normalize(axis);
     let (u, v) = crate::geom::plane_basis(axis);
-    let n = verts.len() as f64;
-    let c0 = scale(verts.iter().fold([0.0; 3], |s, &p| add(s, p)), 1.0 / n);
+    let c0 = crate::geom::mean(verts);
     // Minimise sum (x^2 + y^2 + D x + E y + F)^2 over centred coordinates.
     let (mut a, mut b) = ([[0.0; 3]; 3], [0.0; 3]);
     for &p in verts {
@@ -386,8 +385,7 @@ fn fit_cylinder(verts: &[[f64; 3]], axis: [f64; 3]) -> Option<Surface> {
 
 /// The sphere through `verts`: the algebraic fit `|p|^2 + D.p + F = 0` on centred coordinates.
 fn fit_sphere(verts: &[[f64; 3]]) -> Option<Surface> {
-    let n = verts.len() as f64;
-    let c0 = scale(verts.iter().fold([0.0; 3], |s, &p| add(s, p)), 1.0 / n);
+    let c0 = crate::geom::mean(verts);
     let (mut a, mut b) = ([[0.0; 4]; 4], [0.0; 4]);
     for &p in verts {
         let d = sub(p, c0);
