@@ -509,13 +509,15 @@ fn soft_edges_of_2mm_meshes_are_measured() {
     }
 }
 
-/// Features on a shaft (a cylinder along a direction that is no axis): radial blind and
-/// through holes, a keyway and a radial boss, alone and together, on the 2 mm meshes and the
-/// raw CAD tessellations: every feature found with its direction within 0.5 degrees, its height
-/// within 1% (the extent of its surface along its axis, report-v1), its vertices, and the
-/// shaft reported as its host (cylinder, radius 14, axis unit(1, 0.35, 0.2)).
+/// Features on curved hosts, on the 2 mm meshes and the raw CAD tessellations: on a shaft (a
+/// cylinder along a direction that is no axis) radial blind and through holes, a keyway and a
+/// radial boss, alone and together; on a dome (a hemisphere joined tangentially to a disk's
+/// side, so no sharp edge separates the two) a boss and a hole. Every feature found with its
+/// direction within 0.5 degrees, its height within 1% (the extent of its surface along its
+/// axis, report-v1), its vertices, and its host reported: the shaft's cylinder (radius 14, axis
+/// unit(1, 0.35, 0.2)) or the dome's sphere (radius 20).
 #[test]
-fn features_on_a_shaft_are_recognized_with_their_own_axes() {
+fn features_on_shafts_and_domes_are_recognized_with_their_own_axes() {
     let dir = fixtures().join("curved");
     let axis = {
         let a = [1.0, 0.35, 0.2f64];
@@ -529,6 +531,8 @@ fn features_on_a_shaft_are_recognized_with_their_own_axes() {
         "shaft_keyway",
         "shaft_boss",
         "shaft_mix",
+        "dome_boss",
+        "dome_hole",
     ] {
         for variant in ["uniform2", "raw"] {
             let name = format!("{part}.{variant}");
@@ -538,17 +542,20 @@ fn features_on_a_shaft_are_recognized_with_their_own_axes() {
             n += assert_matches(&r, &t, &name);
             for f in &r.features {
                 let host = f.host.as_ref().expect("a host");
-                assert_eq!(host.shape, "cylinder", "{name}");
-                assert!(
-                    (host.radius.unwrap() - 14.0).abs() < 0.14,
-                    "{name}: {host:?}"
-                );
-                let a = host.axis.unwrap();
-                let c: f64 = (0..3).map(|k| a[k] * axis[k]).sum();
-                assert!(c.abs() > 0.5f64.to_radians().cos(), "{name}: axis {a:?}");
+                let radius = host.radius.unwrap();
+                if part.starts_with("shaft") {
+                    assert_eq!(host.shape, "cylinder", "{name}");
+                    assert!((radius - 14.0).abs() < 0.14, "{name}: {host:?}");
+                    let a = host.axis.unwrap();
+                    let c: f64 = (0..3).map(|k| a[k] * axis[k]).sum();
+                    assert!(c.abs() > 0.5f64.to_radians().cos(), "{name}: axis {a:?}");
+                } else {
+                    assert_eq!(host.shape, "sphere", "{name}");
+                    assert!((radius - 20.0).abs() < 0.2, "{name}: {host:?}");
+                }
             }
         }
     }
     // Profiles (circle, slot) are read from the mid-height section: all of them.
-    assert_eq!(n, 14);
+    assert_eq!(n, 18);
 }

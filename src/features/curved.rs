@@ -31,6 +31,11 @@ use crate::report::FeatureKind;
 /// feature's walls for the axis fit (60 degrees from the host's normal and beyond).
 const WALL_COS: f64 = 0.5;
 
+/// A feature spans more, along its host's normal, than this many times the host's RMS distance to
+/// its fitted surface (its noise): 0.05 mm noise on the noisy fixtures, 0.3 mm; the smallest
+/// fixture features reach 3 mm.
+const MIN_REACH_OF_NOISE: f64 = 6.0;
+
 /// A planar cap whose normal is within this many degrees of the walls' axis gives the
 /// direction.
 const CAP_DEG: f64 = 10.0;
@@ -49,11 +54,31 @@ pub(super) fn feature(
     let l = &loops[li];
     let n = l.normal;
     let vertices = mesh.vertices_of(&region.triangles);
-    let mean: f64 = vertices
+    let off_host: Vec<f64> = vertices
         .iter()
         .map(|&v| host.signed_distance(mesh.positions[v as usize]))
-        .sum::<f64>()
-        / vertices.len() as f64;
+        .collect();
+    let mean = off_host.iter().sum::<f64>() / off_host.len() as f64;
+    // A feature stands off its host by more than the host's own noise: on a noisy dome, a
+    // triangle or two tilted past the smooth angle leave a loop of 3 edges around a bump of
+    // 0.1 mm (the planar faces rejoin such bumps, see `patches`).
+    let host_rms = {
+        let vs = mesh.vertices_of(&patches.patches[l.patch as usize].triangles);
+        (vs.iter()
+            .map(|&v| host.signed_distance(mesh.positions[v as usize]).powi(2))
+            .sum::<f64>()
+            / vs.len().max(1) as f64)
+            .sqrt()
+    };
+    // The extent along the host's normal, not the distance off the host: the walls of a
+    // through hole in a raw tessellation have no vertex but its two rims', all on the host.
+    let along_n = vertices.iter().map(|&v| dot(n, mesh.positions[v as usize]));
+    let (lo_n, hi_n) = along_n.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    if hi_n - lo_n <= MIN_REACH_OF_NOISE * host_rms {
+        return None;
+    }
     let kind = if mean > 0.0 {
         FeatureKind::Protrusion
     } else {

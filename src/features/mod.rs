@@ -25,6 +25,7 @@
 pub mod curved;
 pub mod paper;
 pub mod patches;
+pub mod primitive_regions;
 pub mod profile;
 pub mod rims;
 pub mod section;

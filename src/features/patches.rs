@@ -119,7 +119,27 @@ impl Patches {
         for l in label.iter_mut() {
             *l = merge_into[*l as usize];
         }
-        // 3. Planar faces inside curved patches: where a fillet or a soft chamfer joins a
+        // 3. Curved faces that no primitive fits, where surfaces meet tangentially (a dome on
+        // a disk's side), split into the primitives they are made of, before flat parts are
+        // looked for (which would carve the rows of a 2 mm dome's triangles as flat strips).
+        let n_labels = {
+            let mut members: Vec<Vec<u32>> = vec![Vec::new(); n_labels as usize];
+            for f in 0..nf {
+                members[label[f] as usize].push(f as u32);
+            }
+            let unfitted: Vec<u32> = (0..n_labels)
+                .filter(|&l| {
+                    let tris = &members[l as usize];
+                    !tris.is_empty()
+                        && !planarity(mesh, &normals, tris, cos_planar).0
+                        && super::surfaces::fit_curved(mesh, tris, &normals).is_none()
+                })
+                .collect();
+            super::primitive_regions::split(
+                mesh, &halfedges, &normals, &mut label, n_labels, &unfitted,
+            )
+        };
+        // 4. Planar faces inside curved patches: where a fillet or a soft chamfer joins a
         // face to its neighbours without a sharp edge, the three grow into one curved patch and
         // the face is lost as a host. The flat parts of such a patch become faces of their own.
         let n_labels = split_flat_parts(
@@ -130,7 +150,7 @@ impl Patches {
             n_labels,
             planar_tolerance_deg,
         );
-        // 4. Number the patches by their smallest triangle and measure them.
+        // 5. Number the patches by their smallest triangle and measure them.
         let mut renumber = vec![u32::MAX; n_labels as usize];
         let mut of_triangle = vec![0u32; nf];
         let mut members: Vec<Vec<u32>> = Vec::new();
