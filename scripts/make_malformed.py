@@ -271,6 +271,54 @@ def nastran_elements_first():
     return "\n".join(out) + "\n"
 
 
+# ---------------------------------------------------------------------------------- more
+# Inputs other readers or the formats' specifications accept (issue 11, item 5).
+
+
+def utf16(text, endian):
+    """`text` as UTF-16 with its byte-order mark."""
+    return (b"\xff\xfe" if endian == "little" else b"\xfe\xff") + text.encode(
+        "utf-16-le" if endian == "little" else "utf-16-be")
+
+
+def obj_continued_unknown():
+    """The box with backslash continuations, statements we do not use, and a Latin-1 name."""
+    out = ["# the test box, continued lines", "mtllib box.mtl", "o box"]
+    for i, v in enumerate(VERTS):
+        c = [fmt(x) for x in v]
+        if i % 3 == 0:
+            out.append(f"v {c[0]} \\")
+            out.append(f"  {c[1]} {c[2]}")
+        else:
+            out.append("v " + " ".join(c))
+    out.append("vw 1 0.5")
+    out.append("usemtl_name_only_here")  # an exporter's own keyword, no arguments
+    for k, q in enumerate(QUADS):
+        if k == 1:
+            out.append("f " + " ".join(str(i + 1) for i in q[:2]) + " \\")
+            out.append("  " + " ".join(str(i + 1) for i in q[2:]))
+        else:
+            out.append("f " + " ".join(str(i + 1) for i in q))
+        if k == 2:
+            out.append("t crease 2/1 1 2 3.0")
+    out.append("t crease 2/1 2 3 1.0")
+    return "\n".join(out).encode() + b"\nusemtl m\xe9tal\n"
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
 def main():
     # -------------------------------------------------------------- valid files
     write(DATA, "box_ascii.stl", stl_ascii())
@@ -305,6 +353,10 @@ def main():
     soup = stl_ascii().replace(" ".join(fmt(c) for c in VERTS[5]),
                                " ".join(fmt(c + 1e-7) for c in VERTS[5]), 1)
     write(DATA, "box_rounded.stl", soup)
+    # Inputs other readers or the specifications accept (issue 11, item 5).
+    write(DATA, "box_continued_unknown.obj", obj_continued_unknown())
+    write(DATA, "box_utf16le.obj", utf16(obj(), "little"))
+    write(DATA, "box_utf16be.obj", utf16(obj(), "big"))
 
     # -------------------------------------------------------------- malformed files
     M = lambda name, content: write(BAD, name, content)
@@ -376,7 +428,11 @@ def main():
     M("obj_face_two_corners.obj", o.replace("f 4 3 7 6", "f 4 3"))
     M("obj_bad_corner.obj", o.replace("f 4 3 7 6", "f 4 x/2 7 6"))
     M("obj_missing_coordinate.obj", o.replace("v 1.25 0.5 3.0", "v 1.25 0.5"))
-    M("obj_unknown_statement.obj", o.replace("s off", "vx 1 2 3"))
+    M("obj_continued_bad_corner.obj", o.replace("f 4 3 7 6", "f 4 3 \\\n  7 x/2 6"))
+    M("obj_vertex_without_keyword.obj", o.replace("v 1.25 0.5 3.0", "1.25 0.5 3.0"))
+    M("obj_utf16_unpaired_surrogate.obj",
+      utf16(o, "little").replace("usemtl".encode("utf-16-le"),
+                                 b"\x00\xd8" + "semtl".encode("utf-16-le")))
     M("obj_points_only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1 2 3\n")
 
     f = off()

@@ -162,10 +162,12 @@ pub fn read_and_recognize(
         return Err(Error::Cancelled);
     }
     let t = Instant::now();
-    let mesh = crate::io::read_mesh_with(path, options)?;
+    let crate::io::MeshRead { mesh, warnings } = crate::io::read_mesh_warned(path, options)?;
     let read_ms = t.elapsed().as_millis() as u64;
     let mut recognized = recognize_with_signature(&mesh, params, progress)?;
     let report = &mut recognized.report;
+    // What the reader skipped or assumed comes first.
+    report.warnings.splice(0..0, warnings);
     report.input.path = path.display().to_string();
     report.timings_ms.insert("read".into(), read_ms);
     Ok((mesh, recognized))

@@ -4,7 +4,7 @@
 use shape_terra::Mesh;
 use shape_terra::io::{
     Format, Location, ReadError, ReadOptions, detect_format, parse_as, parse_mesh, read_mesh,
-    read_mesh_with,
+    read_mesh_warned, read_mesh_with,
 };
 use shape_terra::mesh::validate;
 use std::path::PathBuf;
@@ -72,6 +72,10 @@ const VALID: &[&str] = &[
     "box_stl_binary_named.dat",
     "box_off_no_extension",
     "box_nastran.txt",
+    // Accepted since issue 11, item 5 (see the tests below for their warnings).
+    "box_continued_unknown.obj",
+    "box_utf16le.obj",
+    "box_utf16be.obj",
 ];
 
 #[test]
@@ -107,11 +111,61 @@ fn content_decides_where_the_extension_lies_or_is_missing() {
         ("box.obj", None, Format::Obj),
         ("box_large.nas", None, Format::Nastran),
         ("box_free.bdf", Some("dat"), Format::Nastran),
+        ("box_utf16le.obj", None, Format::Obj),
+        ("box_utf16be.obj", None, Format::Obj),
     ];
     for (name, ext, format) in cases {
         let bytes = std::fs::read(data(name)).unwrap();
         assert_eq!(detect_format(&bytes, ext), Some(format), "{name}");
     }
+}
+
+/// The reader's warnings for a file, each of which starts with the path.
+fn warnings(name: &str) -> Vec<String> {
+    let path = data(name);
+    let read = read_mesh_warned(&path, &ReadOptions::default()).unwrap();
+    let prefix = format!("{}: ", path.display());
+    read.warnings
+        .iter()
+        .map(|w| {
+            w.strip_prefix(&prefix)
+                .unwrap_or_else(|| panic!("{name}: '{w}' does not start with the path"))
+                .to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn skipped_statements_and_header_lines_are_counted_warnings() {
+    assert_eq!(
+        warnings("box_continued_unknown.obj"),
+        vec![
+            "skipped 4 OBJ statements this reader does not use: 'vw' x1 (first at line 15), \
+             'usemtl_name_only_here' x1 (first at line 16), 't' x2 (first at line 21)"
+                .to_string()
+        ]
+    );
+    // The files they vary warn of nothing.
+    for name in ["box.obj", "box_ascii.ply", "box.off", "box_small.dat"] {
+        assert_eq!(warnings(name), Vec::<String>::new(), "{name}");
+    }
+}
+
+#[test]
+fn reader_warnings_reach_the_report() {
+    let mut params = shape_terra::pipeline::Params::default();
+    params.skip_heat = true;
+    let path = data("box_continued_unknown.obj");
+    let report =
+        shape_terra::pipeline::recognize_file(&path, &params, &mut shape_terra::pipeline::Silent)
+            .unwrap();
+    assert!(
+        report.warnings[0].starts_with(&format!("{}: skipped 4 OBJ statements", path.display())),
+        "{:?}",
+        report.warnings
+    );
+    // The pipeline's own warning (skip_heat) follows the reader's.
+    assert_eq!(report.warnings.len(), 2, "{:?}", report.warnings);
 }
 
 /// Our STL reader against stl_io on the same files: same triangles, corner by corner.
@@ -351,7 +405,12 @@ malformed! {
         "a face needs at least 3 vertices, this one has 2";
     obj_bad_corner: "obj_bad_corner.obj" => Line(23), "'x/2' does not start with a vertex index";
     obj_missing_coordinate: "obj_missing_coordinate.obj" => Line(8), "missing z coordinate";
-    obj_unknown_statement: "obj_unknown_statement.obj" => Line(17), "unknown OBJ statement 'vx'";
+    obj_continued_bad_corner: "obj_continued_bad_corner.obj" => Line(24),
+        "'x/2' does not start with a vertex index";
+    obj_vertex_without_keyword: "obj_vertex_without_keyword.obj" => Line(8),
+        "a statement starts with '1.25', a number: is its keyword ('v') missing?";
+    obj_utf16_unpaired_surrogate: "obj_utf16_unpaired_surrogate.obj" => Line(18),
+        "not valid UTF-16 text: unpaired surrogate 0xD800";
     obj_points_only: "obj_points_only.obj" => Whole, "no triangles in this OBJ file (3 vertices)";
 
     off_huge_counts: "off_huge_counts.off" => Line(2),

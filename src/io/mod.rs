@@ -6,6 +6,10 @@
 //! reports failures as a [`ParseError`] carrying the line (text formats) or byte offset (binary
 //! formats). [`read_mesh`] adds the path. No reader trusts a declared count before the data is
 //! seen: allocations grow with the bytes actually present.
+//!
+//! What a reader skipped or assumed without refusing the file (statements it does not use) comes back as warnings from
+//! [`read_mesh_warned`] and [`parse_mesh_warned`], which the pipeline puts into the report's
+//! `warnings`; [`read_mesh`] and [`parse_mesh`] drop them.
 
 use crate::mesh::Mesh;
 use crate::mesh::weld::weld_tolerance;
@@ -126,6 +130,17 @@ pub enum ReadError {
     },
 }
 
+/// A mesh as read, with what the reader skipped or assumed (one sentence each, naming the
+/// line or byte; [`read_mesh_warned`] puts the path in front).
+#[derive(Debug, Clone, Default, PartialEq)]
+#[non_exhaustive]
+pub struct MeshRead {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// What the reader skipped or assumed; empty when nothing.
+    pub warnings: Vec<String>,
+}
+
 /// How a mesh is read.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[non_exhaustive]
@@ -154,6 +169,11 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, ReadError> {
 
 /// [`read_mesh`] with options.
 pub fn read_mesh_with(path: &Path, options: &ReadOptions) -> Result<Mesh, ReadError> {
+    read_mesh_warned(path, options).map(|r| r.mesh)
+}
+
+/// [`read_mesh_with`], also returning the reader's warnings, each starting with the path.
+pub fn read_mesh_warned(path: &Path, options: &ReadOptions) -> Result<MeshRead, ReadError> {
     let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
         path: path.to_path_buf(),
         source,
@@ -162,10 +182,15 @@ pub fn read_mesh_with(path: &Path, options: &ReadOptions) -> Result<Mesh, ReadEr
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    parse_mesh_with(&bytes, ext.as_deref(), options).map_err(|source| ReadError::Parse {
-        path: path.to_path_buf(),
-        source,
-    })
+    let mut read =
+        parse_mesh_warned(&bytes, ext.as_deref(), options).map_err(|source| ReadError::Parse {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    for w in &mut read.warnings {
+        *w = format!("{}: {w}", path.display());
+    }
+    Ok(read)
 }
 
 /// Parses `bytes` as a mesh; `ext` (lower case, without the dot) is a hint used only where the
@@ -180,6 +205,15 @@ pub fn parse_mesh_with(
     ext: Option<&str>,
     options: &ReadOptions,
 ) -> Result<Mesh, ParseError> {
+    parse_mesh_warned(bytes, ext, options).map(|r| r.mesh)
+}
+
+/// [`parse_mesh_with`], also returning the reader's warnings.
+pub fn parse_mesh_warned(
+    bytes: &[u8],
+    ext: Option<&str>,
+    options: &ReadOptions,
+) -> Result<MeshRead, ParseError> {
     let format = detect_format(bytes, ext).ok_or_else(|| {
         ParseError::whole(if bytes.is_empty() {
             "empty file".to_string()
@@ -188,26 +222,35 @@ pub fn parse_mesh_with(
                 .to_string()
         })
     })?;
-    let mesh = parse_as(bytes, format)?;
+    let mut read = parse_as_warned(bytes, format)?;
     match options.weld_tolerance {
-        None => Ok(mesh),
-        Some(tol) if tol > 0.0 && tol.is_finite() => Ok(weld_tolerance(&mesh, tol).0),
-        Some(tol) => Err(ParseError::whole(format!(
-            "weld tolerance must be positive and finite, got {tol}"
-        ))),
+        None => {}
+        Some(tol) if tol > 0.0 && tol.is_finite() => read.mesh = weld_tolerance(&read.mesh, tol).0,
+        Some(tol) => {
+            return Err(ParseError::whole(format!(
+                "weld tolerance must be positive and finite, got {tol}"
+            )));
+        }
     }
+    Ok(read)
 }
 
 /// Parses `bytes` with the reader of `format`. A file without any triangle is refused: it
 /// may be valid in its format (a point cloud) but there is nothing to analyse.
 pub fn parse_as(bytes: &[u8], format: Format) -> Result<Mesh, ParseError> {
+    parse_as_warned(bytes, format).map(|r| r.mesh)
+}
+
+/// [`parse_as`], also returning the reader's warnings.
+pub fn parse_as_warned(bytes: &[u8], format: Format) -> Result<MeshRead, ParseError> {
     if bytes.is_empty() {
         return Err(ParseError::whole("empty file"));
     }
+    let mut warnings = Vec::new();
     let mesh = match format {
         Format::Stl => stl::parse(bytes),
         Format::Ply => ply::parse(bytes),
-        Format::Obj => obj::parse(bytes),
+        Format::Obj => obj::parse(bytes, &mut warnings),
         Format::Off => off::parse(bytes),
         Format::Nastran => nastran::parse(bytes),
     }?;
@@ -218,7 +261,7 @@ pub fn parse_as(bytes: &[u8], format: Format) -> Result<Mesh, ParseError> {
             mesh.positions.len()
         )));
     }
-    Ok(mesh)
+    Ok(MeshRead { mesh, warnings })
 }
 
 impl Format {
@@ -257,6 +300,12 @@ pub fn detect_format(bytes: &[u8], ext: Option<&str>) -> Option<Format> {
     if stl::is_binary_by_size(bytes) || stl::looks_ascii(head) {
         return Some(Format::Stl);
     }
+    // Text written as UTF-16 (with its byte-order mark) is told by its decoded content.
+    let decoded = text::decode(head);
+    let head: &[u8] = match &decoded {
+        Ok(text) => text,
+        Err(_) => head,
+    };
     // The first statement that is not a comment.
     let first_word = text::Lines::new(head)
         .map(|(_, l)| text::strip_comment(l, b'#'))

@@ -2,7 +2,15 @@
 //!
 //! Face corners may be `v`, `v/vt`, `v/vt/vn` or `v//vn`; only `v` is used. Indices are
 //! 1-based, negative ones count back from the last vertex defined so far. Texture coordinates,
-//! normals, groups, objects, smoothing, materials, lines and points are ignored.
+//! normals, groups, objects, smoothing, materials, lines, points and the free-form statements
+//! of the specification are ignored; any other statement (`t` crease tags, `vw` weights, an
+//! exporter's own keywords) is skipped and counted in one warning, so long as its keyword does
+//! not start like a number (a vertex line that lost its `v` would renumber every later face).
+//!
+//! A line ending with `\` continues on the next (the backslash and the line break read as a
+//! space); errors name the line of the token at fault. Names (`usemtl`, `g`, `o`, `mtllib`)
+//! may hold any bytes: only numbers must be UTF-8. Text written as UTF-16 with a byte-order
+//! mark is decoded first.
 
 use super::ParseError;
 use super::text::{self, Lines};
@@ -51,49 +59,100 @@ fn ignored(word: &str) -> bool {
     )
 }
 
-/// Parses an OBJ file.
-pub fn parse(bytes: &[u8]) -> Result<Mesh, ParseError> {
+/// A token as text, or an error naming `line` when it is not UTF-8 (`what` names it).
+fn token<'a>(line: usize, t: &'a [u8], what: &str) -> Result<&'a str, ParseError> {
+    std::str::from_utf8(t).map_err(|e| {
+        ParseError::line(
+            line,
+            format!(
+                "the {what} is not valid UTF-8 text (byte 0x{:02X})",
+                t[e.valid_up_to()]
+            ),
+        )
+    })
+}
+
+/// Reads the next statement into `toks` (each token with its line), joining lines that end
+/// with a backslash; false at the end of the file.
+fn statement<'a>(lines: &mut Lines<'a>, toks: &mut Vec<(usize, &'a [u8])>) -> bool {
+    toks.clear();
+    let mut any = false;
+    for (no, raw) in lines.by_ref() {
+        any = true;
+        let body = text::strip_comment(raw, b'#').trim_ascii_end();
+        let (body, continued) = match body {
+            [head @ .., b'\\'] => (head, true),
+            _ => (body, false),
+        };
+        toks.extend(
+            body.split(|b| b.is_ascii_whitespace())
+                .filter(|t| !t.is_empty())
+                .map(|t| (no, t)),
+        );
+        if !continued {
+            return true;
+        }
+    }
+    // A backslash on the last line continues onto nothing: the statement ends there.
+    any
+}
+
+/// Parses an OBJ file; statements skipped go to `warnings` (one line for all).
+pub fn parse(bytes: &[u8], warnings: &mut Vec<String>) -> Result<Mesh, ParseError> {
+    let bytes = text::decode(bytes)?;
+    let bytes: &[u8] = &bytes;
     let mut mesh = Mesh::default();
     mesh.positions
         .reserve(text::capped(u64::MAX, bytes.len(), 64));
     mesh.triangles
         .reserve(text::capped(u64::MAX, bytes.len(), 64));
     let mut poly: Vec<u32> = Vec::with_capacity(8);
+    let mut toks: Vec<(usize, &[u8])> = Vec::with_capacity(16);
+    let mut skipped = text::Skipped::default();
     // The largest forward reference (a positive index past the vertices read so far) and its
     // line: legal OBJ as long as the vertex is defined later, checked at the end.
     let mut forward: Option<(u64, usize)> = None;
-    for (no, raw) in Lines::new(bytes) {
-        let raw = text::strip_comment(raw, b'#');
-        let line = text::utf8(no, raw)?;
-        let mut tok = text::tokens(line);
-        let Some(word) = tok.next() else { continue };
+    let mut lines = Lines::new(bytes);
+    while statement(&mut lines, &mut toks) {
+        let Some(&(no, word)) = toks.first() else {
+            continue;
+        };
         match word {
-            "v" => {
-                let x = text::coordinate(no, tok.next(), "x coordinate")?;
-                let y = text::coordinate(no, tok.next(), "y coordinate")?;
-                let z = text::coordinate(no, tok.next(), "z coordinate")?;
+            b"v" => {
+                let what = ["x coordinate", "y coordinate", "z coordinate"];
+                let mut p = [0.0; 3];
+                for k in 0..3 {
+                    let (line, t) = match toks.get(1 + k) {
+                        Some(&(line, t)) => (line, Some(token(line, t, what[k])?)),
+                        None => (toks[toks.len() - 1].0, None),
+                    };
+                    p[k] = text::coordinate(line, t, what[k])?;
+                }
                 if mesh.positions.len() >= u32::MAX as usize {
                     return Err(ParseError::line(
                         no,
                         "more vertices than this tool addresses (2^32 - 1)",
                     ));
                 }
-                mesh.positions.push([x, y, z]);
+                mesh.positions.push(p);
             }
-            "f" | "fo" => {
+            b"f" | b"fo" => {
                 poly.clear();
                 let n = mesh.positions.len() as i64;
-                for corner in tok {
-                    let v = corner.split('/').next().unwrap_or("");
-                    let i: i64 = v.parse().map_err(|_| {
-                        ParseError::line(
-                            no,
-                            format!(
-                                "face corner '{}' does not start with a vertex index",
-                                text::clip(corner)
-                            ),
-                        )
-                    })?;
+                for &(no, corner) in &toks[1..] {
+                    let v = corner.split(|&b| b == b'/').next().unwrap_or(b"");
+                    let i: i64 = std::str::from_utf8(v)
+                        .ok()
+                        .and_then(|v| v.parse().ok())
+                        .ok_or_else(|| {
+                            ParseError::line(
+                                no,
+                                format!(
+                                    "face corner '{}' does not start with a vertex index",
+                                    text::clip(&String::from_utf8_lossy(corner))
+                                ),
+                            )
+                        })?;
                     let index = if i > 0 {
                         if i > n {
                             let i = i as u64;
@@ -140,13 +199,17 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh, ParseError> {
                     mesh.triangles.push([poly[0], poly[k], poly[k + 1]]);
                 }
             }
-            w if ignored(w) => {}
-            w => {
+            w if std::str::from_utf8(w).is_ok_and(ignored) => {}
+            [b'0'..=b'9' | b'+' | b'-' | b'.', ..] => {
                 return Err(ParseError::line(
                     no,
-                    format!("unknown OBJ statement '{}'", text::clip(w)),
+                    format!(
+                        "a statement starts with '{}', a number: is its keyword ('v') missing?",
+                        text::clip(&String::from_utf8_lossy(word))
+                    ),
                 ));
             }
+            w => skipped.add(w, no),
         }
     }
     if let Some((i, no)) = forward {
@@ -160,6 +223,7 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh, ParseError> {
             ));
         }
     }
+    warnings.extend(skipped.warning("OBJ statements this reader does not use"));
     Ok(mesh)
 }
 
@@ -172,16 +236,61 @@ mod tests {
     fn slashes_negative_indices_and_fans() {
         let s = b"# square\nmtllib a.mtl\no sq\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\n\
 vn 0 0 1\ns off\nusemtl m\nf 1/1/1 2//1 -2/1 -1\n";
-        let m = parse(s).unwrap();
+        let m = parse(s, &mut Vec::new()).unwrap();
         assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3]]);
     }
 
     #[test]
     fn forward_reference_out_of_range_names_its_line() {
         let s = b"v 0 0 0\nf 1 2 3\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
-        let e = parse(s).unwrap_err();
+        let e = parse(s, &mut Vec::new()).unwrap_err();
         assert_eq!(e.at, Location::Line(5));
         assert!(e.message.contains("index 4 is out of range"));
-        assert!(parse(&s[..s.len() - 8]).is_ok());
+        assert!(parse(&s[..s.len() - 8], &mut Vec::new()).is_ok());
+    }
+
+    #[test]
+    fn continuation_unknown_statements_and_latin1_names() {
+        let s = b"v 0 0 0\nv 1 0 \\\n 0\nv 0 1 0 # not continued \\\nusemtl m\xe9tal\nt crease 2/1 1 2 3.0\n\
+vw 1 0.5\nt crease 2/1 2 3 1.0\nf 1 \\\n2 \\\n 3\n";
+        let mut w = Vec::new();
+        let m = parse(s, &mut w).unwrap();
+        assert_eq!(
+            m.positions,
+            vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        );
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        assert_eq!(
+            w,
+            vec![
+                "skipped 3 OBJ statements this reader does not use: 't' x2 (first at line 6), \
+                 'vw' x1 (first at line 7)"
+                    .to_string()
+            ]
+        );
+        // The error names the line of the token at fault, not the statement's first.
+        let e = parse(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 \\\n  3 q\n", &mut w).unwrap_err();
+        assert_eq!(e.at, Location::Line(5));
+        let e = parse(b"v 0 0 0\n1 0 0\n", &mut w).unwrap_err();
+        assert_eq!(e.at, Location::Line(2));
+    }
+
+    #[test]
+    fn utf16_with_a_byte_order_mark() {
+        let text = "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\ng caf\u{e9}\r\nf 1 2 3\r\n";
+        let mut le = vec![0xFF, 0xFE];
+        let mut be = vec![0xFE, 0xFF];
+        for u in text.encode_utf16() {
+            le.extend_from_slice(&u.to_le_bytes());
+            be.extend_from_slice(&u.to_be_bytes());
+        }
+        let plain = parse(text.as_bytes(), &mut Vec::new()).unwrap();
+        assert_eq!(parse(&le, &mut Vec::new()).unwrap(), plain);
+        assert_eq!(parse(&be, &mut Vec::new()).unwrap(), plain);
+        le.pop();
+        assert!(matches!(
+            parse(&le, &mut Vec::new()).unwrap_err().at,
+            Location::Byte(_)
+        ));
     }
 }

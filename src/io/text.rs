@@ -2,6 +2,62 @@
 //! name the line, whitespace tokens and number parsing, all without allocating per line.
 
 use super::ParseError;
+use std::borrow::Cow;
+
+/// The text of `bytes` as UTF-8 bytes, for the text readers: without a UTF-8 byte-order mark,
+/// and re-encoded from UTF-16 (little or big endian) when it starts with a UTF-16 byte-order
+/// mark (as Windows tools write "Unicode" text). Line numbers are unchanged by the decoding.
+/// Bytes without a mark are returned as they are.
+pub(crate) fn decode(bytes: &[u8]) -> Result<Cow<'_, [u8]>, ParseError> {
+    let big = match bytes {
+        [0xEF, 0xBB, 0xBF, rest @ ..] => return Ok(Cow::Borrowed(rest)),
+        [0xFF, 0xFE, ..] => false,
+        [0xFE, 0xFF, ..] => true,
+        _ => return Ok(Cow::Borrowed(bytes)),
+    };
+    let body = &bytes[2..];
+    if body.len() % 2 == 1 {
+        return Err(ParseError::byte(
+            bytes.len() as u64 - 1,
+            "UTF-16 text (it starts with a byte-order mark) ends in the middle of a character",
+        ));
+    }
+    let units = body.chunks_exact(2).map(|c| {
+        if big {
+            u16::from_be_bytes([c[0], c[1]])
+        } else {
+            u16::from_le_bytes([c[0], c[1]])
+        }
+    });
+    // Mostly ascii: about one UTF-8 byte per UTF-16 unit.
+    let mut out = Vec::with_capacity(body.len() / 2);
+    let mut buf = [0u8; 4];
+    let mut unit = 0usize;
+    for c in char::decode_utf16(units) {
+        match c {
+            Ok(c) => {
+                unit += c.len_utf16();
+                out.extend_from_slice(c.encode_utf8(&mut buf).as_bytes());
+            }
+            Err(e) => {
+                let line = 1 + out
+                    .iter()
+                    .enumerate()
+                    .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && out.get(i + 1) != Some(&b'\n')))
+                    .count();
+                return Err(ParseError::line(
+                    line,
+                    format!(
+                        "not valid UTF-16 text: unpaired surrogate 0x{:04X} at byte {}",
+                        e.unpaired_surrogate(),
+                        2 + 2 * unit
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(Cow::Owned(out))
+}
 
 /// The lines of `bytes`, split at `\n`, `\r\n` or a lone `\r`, numbered from 1.
 pub(crate) struct Lines<'a> {
@@ -136,6 +192,62 @@ pub(crate) fn clip(token: &str) -> String {
 pub(crate) fn capped(declared: u64, available: usize, min_bytes: usize) -> usize {
     let fit = (available / min_bytes.max(1)) as u64;
     declared.min(fit) as usize
+}
+
+/// Counts what a reader skipped, by keyword, for one warning: the first few keywords each with
+/// their count and first line, the rest as one number (a file of a million distinct garbage
+/// words keeps a few entries).
+#[derive(Default)]
+pub(crate) struct Skipped {
+    /// Keyword (its first 40 bytes), count, first line.
+    kinds: Vec<(Vec<u8>, u64, usize)>,
+    /// Occurrences of keywords beyond the first [`Skipped::KINDS`].
+    others: u64,
+    total: u64,
+}
+
+impl Skipped {
+    /// Distinct keywords named in the warning.
+    const KINDS: usize = 8;
+
+    /// Counts one skipped `word` at `line`.
+    pub(crate) fn add(&mut self, word: &[u8], line: usize) {
+        self.total += 1;
+        let word = &word[..word.len().min(40)];
+        if let Some(k) = self.kinds.iter_mut().find(|k| k.0 == word) {
+            k.1 += 1;
+        } else if self.kinds.len() < Self::KINDS {
+            self.kinds.push((word.to_vec(), 1, line));
+        } else {
+            self.others += 1;
+        }
+    }
+
+    /// The warning, `what` naming the skipped things ("OBJ statements this reader does not
+    /// use"); `None` when nothing was skipped.
+    pub(crate) fn warning(&self, what: &str) -> Option<String> {
+        if self.total == 0 {
+            return None;
+        }
+        let mut parts: Vec<String> = self
+            .kinds
+            .iter()
+            .map(|(w, n, line)| {
+                format!(
+                    "'{}' x{n} (first at line {line})",
+                    String::from_utf8_lossy(w)
+                )
+            })
+            .collect();
+        if self.others > 0 {
+            parts.push(format!("{} more of other keywords", self.others));
+        }
+        Some(format!(
+            "skipped {} {what}: {}",
+            self.total,
+            parts.join(", ")
+        ))
+    }
 }
 
 /// A multiply-rotate hash with murmur3's finaliser, for the readers' big tables (welding,
