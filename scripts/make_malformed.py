@@ -305,6 +305,39 @@ def obj_continued_unknown():
     return "\n".join(out).encode() + b"\nusemtl m\xe9tal\n"
 
 
+def ply_tristrips(binary=False):
+    """The box as two triangle strips (-1 restarts), one joined by degenerate triangles."""
+    # Quad (a, b, c, d), fanned (a b c) (a c d), is the strip b c a d. Quads 0-2 are joined
+    # by repeating the last corner of one and the first of the next (two degenerate
+    # triangles, and one more to keep the parity); quads 3-5 are separate strips.
+    strip_a = []
+    for k, q in enumerate(QUADS[:3]):
+        s = [q[1], q[2], q[0], q[3]]
+        if strip_a:
+            strip_a += [strip_a[-1], s[0]]
+            if len(strip_a) % 2 == 1:
+                strip_a.append(s[0])
+        strip_a += s
+    strip_b = []
+    for q in QUADS[3:]:
+        if strip_b:
+            strip_b.append(-1)
+        strip_b += [q[1], q[2], q[0], q[3]]
+    strips = [strip_a, strip_b]
+    h = ["ply", "format " + ("binary_little_endian" if binary else "ascii") + " 1.0",
+         f"element vertex {len(VERTS)}", "property float x", "property float y",
+         "property float z", f"element tristrips {len(strips)}",
+         "property list int int vertex_indices", "end_header"]
+    if not binary:
+        body = [" ".join(fmt(c) for c in v) for v in VERTS]
+        body += [f"{len(s)} " + " ".join(str(i) for i in s) for s in strips]
+        return "\n".join(h + body) + "\n"
+    b = ("\n".join(h) + "\n").encode()
+    for v in VERTS:
+        b += struct.pack("<3f", *v)
+    for s in strips:
+        b += struct.pack("<i", len(s)) + struct.pack(f"<{len(s)}i", *s)
+    return b
 
 
 
@@ -357,6 +390,10 @@ def main():
     write(DATA, "box_continued_unknown.obj", obj_continued_unknown())
     write(DATA, "box_utf16le.obj", utf16(obj(), "little"))
     write(DATA, "box_utf16be.obj", utf16(obj(), "big"))
+    write(DATA, "box_created_by.ply",
+          ply_ascii().replace("comment the test box", "Created by make_malformed.py"))
+    write(DATA, "box_tristrips.ply", ply_tristrips())
+    write(DATA, "box_tristrips_le.ply", ply_tristrips(binary=True))
 
     # -------------------------------------------------------------- malformed files
     M = lambda name, content: write(BAD, name, content)
@@ -415,6 +452,8 @@ def main():
     M("ply_points_only.ply",
       ply_ascii().split("element face")[0] + "end_header\n"
       + "\n".join(ply_ascii().split("end_header\n")[1].split("\n")[:8]) + "\n")
+    M("ply_misspelt_property.ply", ply_ascii().replace("property float z", "proprety float z"))
+    M("ply_tristrips_bad_index.ply", ply_tristrips().replace(" -1 ", " -2 ", 1))
     M("ply_float_indices.ply",
       ply_ascii().replace("property list uchar int vertex_indices",
                           "property list uchar float vertex_indices"))

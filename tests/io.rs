@@ -76,6 +76,7 @@ const VALID: &[&str] = &[
     "box_continued_unknown.obj",
     "box_utf16le.obj",
     "box_utf16be.obj",
+    "box_created_by.ply",
 ];
 
 #[test]
@@ -145,6 +146,14 @@ fn skipped_statements_and_header_lines_are_counted_warnings() {
                 .to_string()
         ]
     );
+    assert_eq!(
+        warnings("box_created_by.ply"),
+        vec![
+            "skipped 1 PLY header lines that start with no PLY keyword: 'Created' x1 (first at \
+             line 3)"
+                .to_string()
+        ]
+    );
     // The files they vary warn of nothing.
     for name in ["box.obj", "box_ascii.ply", "box.off", "box_small.dat"] {
         assert_eq!(warnings(name), Vec::<String>::new(), "{name}");
@@ -166,6 +175,42 @@ fn reader_warnings_reach_the_report() {
     );
     // The pipeline's own warning (skip_heat) follows the reader's.
     assert_eq!(report.warnings.len(), 2, "{:?}", report.warnings);
+}
+
+/// Each triangle with its smallest corner first, sorted: the same surface, wound the same way,
+/// whatever corner each triangle starts from and in whatever order.
+fn canonical(triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut out: Vec<[u32; 3]> = triangles
+        .iter()
+        .map(|t| {
+            let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+            [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn ply_triangle_strips_give_the_box() {
+    let expected = the_box();
+    for name in ["box_tristrips.ply", "box_tristrips_le.ply"] {
+        let mesh = read_mesh(&data(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(mesh.positions, expected.positions, "{name}");
+        // Strips start each triangle elsewhere: same triangles, same winding.
+        assert_eq!(
+            canonical(&mesh.triangles),
+            canonical(&expected.triangles),
+            "{name}"
+        );
+        let v = validate(&mesh).unwrap();
+        assert_eq!((v.vertices, v.faces, v.components), (8, 12, 1), "{name}");
+        assert_eq!((v.boundary_edges, v.non_manifold_edges), (0, 0), "{name}");
+        assert!(
+            (mesh.signed_volume() - 2.5 * 0.5 * 3.0).abs() < 1e-12,
+            "{name}"
+        );
+    }
 }
 
 /// Our STL reader against stl_io on the same files: same triangles, corner by corner.
@@ -392,6 +437,10 @@ malformed! {
     ply_face_two_vertices: "ply_face_two_vertices.ply" => Line(20),
         "a face needs at least 3 vertices, this one has 2";
     ply_points_only: "ply_points_only.ply" => Whole, "no triangles in this PLY file (8 vertices)";
+    ply_misspelt_property: "ply_misspelt_property.ply" => Line(4),
+        "lacks property x, y or z (line 7, starting 'proprety', was skipped as no PLY keyword)";
+    ply_tristrips_bad_index: "ply_tristrips_bad_index.ply" => Line(19),
+        "vertex index -2 is out of range (the file declares 8 vertices); -1 restarts a strip";
     ply_float_indices: "ply_float_indices.ply" => Line(10), "face indices must be of an integer type";
 
     obj_index_zero: "obj_index_zero.obj" => Line(23), "vertex index 0 is invalid";

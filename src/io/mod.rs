@@ -7,7 +7,8 @@
 //! formats). [`read_mesh`] adds the path. No reader trusts a declared count before the data is
 //! seen: allocations grow with the bytes actually present.
 //!
-//! What a reader skipped or assumed without refusing the file (statements it does not use) comes back as warnings from
+//! What a reader skipped or assumed without refusing the file (statements it does not use, an
+//! unknown PLY header line) comes back as warnings from
 //! [`read_mesh_warned`] and [`parse_mesh_warned`], which the pipeline puts into the report's
 //! `warnings`; [`read_mesh`] and [`parse_mesh`] drop them.
 
@@ -249,7 +250,7 @@ pub fn parse_as_warned(bytes: &[u8], format: Format) -> Result<MeshRead, ParseEr
     let mut warnings = Vec::new();
     let mesh = match format {
         Format::Stl => stl::parse(bytes),
-        Format::Ply => ply::parse(bytes),
+        Format::Ply => ply::parse(bytes, &mut warnings),
         Format::Obj => obj::parse(bytes, &mut warnings),
         Format::Off => off::parse(bytes),
         Format::Nastran => nastran::parse(bytes),

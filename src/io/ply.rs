@@ -6,8 +6,12 @@
 //!
 //! What is read: `x`, `y`, `z` of element `vertex` (any numeric type) and the list
 //! `vertex_indices` (or `vertex_index`) of element `face` (any integer types), polygons fanned
-//! from their first corner. Every other element and property is skipped by its declared type.
-//! Declared counts are checked against the bytes present before anything is allocated.
+//! from their first corner, and of element `tristrips` (triangle strips, as written by rply
+//! and Turk's tools: `-1` restarts a strip, every other triangle's winding flipped, triangles
+//! with a repeated corner, which join strips, dropped). Every other element and property is
+//! skipped by its declared type. Declared counts are checked against the bytes present before
+//! anything is allocated. A header line that starts with no PLY keyword (`Created by ...`
+//! written without `comment`) is skipped, with a warning.
 
 use super::ParseError;
 use super::text::{self, Lines};
@@ -108,13 +112,31 @@ struct Header<'a> {
     n_vertices: u64,
 }
 
-fn header(bytes: &[u8]) -> Result<Header<'_>, ParseError> {
+/// Whether element `e` holds polygons (`face`) or triangle strips (`tristrips`).
+fn shape(e: &Element) -> Option<Shape> {
+    match e.name {
+        "face" => Some(Shape::Polygons),
+        "tristrips" => Some(Shape::Strips),
+        _ => None,
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shape {
+    Polygons,
+    Strips,
+}
+
+fn header<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Header<'a>, ParseError> {
     let mut pos = 0;
     let mut no = 0;
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();
     // Element names seen so far (a set, so a header of a million elements stays linear).
     let mut names = std::collections::HashSet::new();
+    let mut skipped = text::Skipped::default();
+    // The first line skipped, named in the errors a misspelt keyword would cause.
+    let mut first_skipped: Option<(usize, &str)> = None;
     loop {
         no += 1;
         if pos >= bytes.len() {
@@ -216,7 +238,11 @@ fn header(bytes: &[u8]) -> Result<Header<'_>, ParseError> {
                     ("vertex", "x", Kind::Scalar(_)) => Role::X,
                     ("vertex", "y", Kind::Scalar(_)) => Role::Y,
                     ("vertex", "z", Kind::Scalar(_)) => Role::Z,
-                    ("face", "vertex_indices" | "vertex_index", Kind::List { item, .. }) => {
+                    (
+                        "face" | "tristrips",
+                        "vertex_indices" | "vertex_index",
+                        Kind::List { item, .. },
+                    ) => {
                         if !item.is_integer() {
                             return Err(ParseError::line(
                                 no,
@@ -237,13 +263,19 @@ fn header(bytes: &[u8]) -> Result<Header<'_>, ParseError> {
             }
             Some("end_header") => break,
             Some(other) => {
-                return Err(ParseError::line(
-                    no,
-                    format!("unexpected '{}' in the PLY header", text::clip(other)),
-                ));
+                skipped.add(other.as_bytes(), no);
+                first_skipped.get_or_insert((no, other));
             }
         }
     }
+    warnings.extend(skipped.warning("PLY header lines that start with no PLY keyword"));
+    let hint = || match first_skipped {
+        Some((line, word)) => format!(
+            " (line {line}, starting '{}', was skipped as no PLY keyword)",
+            text::clip(word)
+        ),
+        None => String::new(),
+    };
     let encoding =
         encoding.ok_or_else(|| ParseError::line(no, "the header has no 'format' line"))?;
     let mut n_vertices = 0;
@@ -253,15 +285,19 @@ fn header(bytes: &[u8]) -> Result<Header<'_>, ParseError> {
             if !(has(Role::X) && has(Role::Y) && has(Role::Z)) {
                 return Err(ParseError::line(
                     e.line,
-                    "element 'vertex' lacks property x, y or z",
+                    format!("element 'vertex' lacks property x, y or z{}", hint()),
                 ));
             }
             n_vertices = e.count;
         }
-        if e.name == "face" && !has(Role::Indices) && e.count > 0 {
+        if shape(e).is_some() && !has(Role::Indices) && e.count > 0 {
             return Err(ParseError::line(
                 e.line,
-                "element 'face' has no list property 'vertex_indices'",
+                format!(
+                    "element '{}' has no list property 'vertex_indices'{}",
+                    e.name,
+                    hint()
+                ),
             ));
         }
     }
@@ -305,9 +341,9 @@ fn header(bytes: &[u8]) -> Result<Header<'_>, ParseError> {
     })
 }
 
-/// Parses a PLY file.
-pub fn parse(bytes: &[u8]) -> Result<Mesh, ParseError> {
-    let h = header(bytes)?;
+/// Parses a PLY file; header lines skipped go to `warnings`.
+pub fn parse(bytes: &[u8], warnings: &mut Vec<String>) -> Result<Mesh, ParseError> {
+    let h = header(bytes, warnings)?;
     match h.encoding {
         Encoding::Ascii => ascii(bytes, &h),
         Encoding::Little => binary(bytes, &h, false),
@@ -319,7 +355,7 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh, ParseError> {
 fn reserve_for(mesh: &mut Mesh, e: &Element, available: usize) {
     if e.name == "vertex" {
         mesh.positions.reserve(text::capped(e.count, available, 3));
-    } else if e.name == "face" {
+    } else if shape(e).is_some() {
         mesh.triangles.reserve(text::capped(e.count, available, 4));
     }
 }
@@ -329,6 +365,51 @@ fn fan(triangles: &mut Vec<[u32; 3]>, poly: &[u32]) {
     for k in 1..poly.len() - 1 {
         triangles.push([poly[0], poly[k], poly[k + 1]]);
     }
+}
+
+/// Marks a strip restart in the corners of a `tristrips` list.
+const RESTART: u32 = u32::MAX;
+
+/// Appends the triangles of the strips in `list` (restarts marked [`RESTART`]) to
+/// `triangles`: triangle `k` of a strip is its corners `k, k+1, k+2`, with the first two
+/// swapped when `k` is odd so every triangle turns the same way; a triangle with a repeated
+/// corner (strips are joined by such degenerate triangles) is dropped.
+fn strips(triangles: &mut Vec<[u32; 3]>, list: &[u32]) {
+    for strip in list.split(|&i| i == RESTART) {
+        for (k, w) in strip.windows(3).enumerate() {
+            let t = if k % 2 == 0 {
+                [w[0], w[1], w[2]]
+            } else {
+                [w[1], w[0], w[2]]
+            };
+            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                triangles.push(t);
+            }
+        }
+    }
+}
+
+/// Appends the triangles of one `face` or `tristrips` record.
+fn add(triangles: &mut Vec<[u32; 3]>, shape: Option<Shape>, poly: &[u32]) {
+    match shape {
+        Some(Shape::Polygons) => fan(triangles, poly),
+        Some(Shape::Strips) => strips(triangles, poly),
+        None => {}
+    }
+}
+
+/// Checks corner `i` of a face (`strip` false) or a strip, where `-1` is a restart.
+fn corner(i: i64, n: u64, strip: bool) -> Result<u32, String> {
+    if strip && i == -1 {
+        return Ok(RESTART);
+    }
+    check_index(i, n).map_err(|m| {
+        if strip {
+            format!("{m}; -1 restarts a strip")
+        } else {
+            m
+        }
+    })
 }
 
 fn ascii(bytes: &[u8], h: &Header) -> Result<Mesh, ParseError> {
@@ -377,8 +458,9 @@ fn ascii(bytes: &[u8], h: &Header) -> Result<Mesh, ParseError> {
                     }
                     (Kind::List { .. }, role) => {
                         let n = text::count(no, tok.next(), "list length")?;
+                        let strip = shape(e) == Some(Shape::Strips);
                         if role == Role::Indices {
-                            if n < 3 {
+                            if n < 3 && !strip {
                                 return Err(ParseError::line(
                                     no,
                                     format!("a face needs at least 3 vertices, this one has {n}"),
@@ -401,7 +483,7 @@ fn ascii(bytes: &[u8], h: &Header) -> Result<Mesh, ParseError> {
                                     )
                                 })?;
                                 poly.push(
-                                    check_index(i, h.n_vertices)
+                                    corner(i, h.n_vertices, strip)
                                         .map_err(|m| ParseError::line(no, m))?,
                                 );
                             }
@@ -430,8 +512,8 @@ fn ascii(bytes: &[u8], h: &Header) -> Result<Mesh, ParseError> {
             }
             if e.name == "vertex" {
                 mesh.positions.push(p);
-            } else if e.name == "face" {
-                fan(&mut mesh.triangles, &poly);
+            } else {
+                add(&mut mesh.triangles, shape(e), &poly);
             }
             done += 1;
         }
@@ -562,8 +644,9 @@ fn binary(bytes: &[u8], h: &Header, big: bool) -> Result<Mesh, ParseError> {
                                 ),
                             ));
                         }
+                        let strip = shape(e) == Some(Shape::Strips);
                         if role == Role::Indices {
-                            if n < 3 {
+                            if n < 3 && !strip {
                                 return Err(ParseError::byte(
                                     at as u64,
                                     format!("a face needs at least 3 vertices, this one has {n}"),
@@ -573,7 +656,7 @@ fn binary(bytes: &[u8], h: &Header, big: bool) -> Result<Mesh, ParseError> {
                                 let at = r.pos;
                                 let i = r.int(item).ok_or_else(|| eof(at, e, done))?;
                                 poly.push(
-                                    check_index(i, h.n_vertices)
+                                    corner(i, h.n_vertices, strip)
                                         .map_err(|m| ParseError::byte(at as u64, m))?,
                                 );
                             }
@@ -585,8 +668,8 @@ fn binary(bytes: &[u8], h: &Header, big: bool) -> Result<Mesh, ParseError> {
             }
             if e.name == "vertex" {
                 mesh.positions.push(p);
-            } else if e.name == "face" {
-                fan(&mut mesh.triangles, &poly);
+            } else {
+                add(&mut mesh.triangles, shape(e), &poly);
             }
         }
     }
@@ -605,7 +688,7 @@ property list uchar int vertex_indices\nproperty int flags\nend_header\n\
 
     #[test]
     fn ascii_quad_is_fanned_and_extra_properties_skipped() {
-        let m = parse(ASCII).unwrap();
+        let m = parse(ASCII, &mut Vec::new()).unwrap();
         assert_eq!(m.positions[2], [1.0, 1.0, 0.0]);
         assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3]]);
     }
@@ -615,7 +698,7 @@ property list uchar int vertex_indices\nproperty int flags\nend_header\n\
         let bad = String::from_utf8(ASCII.to_vec())
             .unwrap()
             .replace("4 0 1 2 3 7", "3 0 1 9 7");
-        let e = parse(bad.as_bytes()).unwrap_err();
+        let e = parse(bad.as_bytes(), &mut Vec::new()).unwrap_err();
         assert_eq!(e.at, Location::Line(17));
         assert!(
             e.message.contains("index 9 is out of range"),
@@ -637,11 +720,39 @@ end_header\n"
         for i in [0u32, 1, 2] {
             b.extend_from_slice(&i.to_be_bytes());
         }
-        let m = parse(&b).unwrap();
+        let m = parse(&b, &mut Vec::new()).unwrap();
         assert_eq!(m.positions[2], [0.0, 1.0, 0.5]);
         assert_eq!(m.triangles, vec![[0, 1, 2]]);
         b.truncate(b.len() - 2);
-        let e = parse(&b).unwrap_err();
+        let e = parse(&b, &mut Vec::new()).unwrap_err();
         assert!(matches!(e.at, Location::Byte(_)), "{e}");
+    }
+
+    #[test]
+    fn strips_restart_flip_and_drop_joins() {
+        let mut t = Vec::new();
+        // 0 1 2 3 4: (0 1 2), (2 1 3) flipped, (2 3 4); restart; 5 6 7 7 8: the two joining
+        // triangles with the repeated 7 dropped.
+        strips(&mut t, &[0, 1, 2, 3, 4, RESTART, 5, 6, 7, 7, 8, 9]);
+        assert_eq!(
+            t,
+            vec![[0, 1, 2], [2, 1, 3], [2, 3, 4], [5, 6, 7], [8, 7, 9]]
+        );
+    }
+
+    #[test]
+    fn unknown_header_line_is_a_warning() {
+        let s = String::from_utf8(ASCII.to_vec())
+            .unwrap()
+            .replace("comment hi", "Created by a tool\nCreated again");
+        let mut w = Vec::new();
+        let m = parse(s.as_bytes(), &mut w).unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("skipped 2 PLY header lines")
+                && w[0].contains("'Created' x2 (first at line 3)"),
+            "{w:?}"
+        );
     }
 }
