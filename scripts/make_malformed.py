@@ -340,6 +340,19 @@ def ply_tristrips(binary=False):
     return b
 
 
+def off_free_format():
+    """The box as free-format OFF: records over several lines, several on one line."""
+    out = ["OFF # free format", f"{len(VERTS)}", f"{len(QUADS)} 12"]
+    flat = [fmt(c) for v in VERTS for c in v]
+    # Two vertices and a half a line, the rest on the next: records cross lines.
+    for k in range(0, len(flat), 7):
+        out.append(" ".join(flat[k:k + 7]) + "  # seven values")
+    faces = [["4"] + [str(i) for i in q] for q in QUADS]
+    out.append(" ".join(faces[0][:3]))           # a face over two lines,
+    out.append(" ".join(faces[0][3:]) + " 255 0 0")   # with its colour
+    out.append(" ".join(faces[1] + faces[2]))    # two faces on a line
+    out.append(" ".join(faces[3] + faces[4] + faces[5]))
+    return "\n".join(out) + "\n"
 
 
 
@@ -394,6 +407,9 @@ def main():
           ply_ascii().replace("comment the test box", "Created by make_malformed.py"))
     write(DATA, "box_tristrips.ply", ply_tristrips())
     write(DATA, "box_tristrips_le.ply", ply_tristrips(binary=True))
+    write(DATA, "box_glued.off", off("OFF").replace("OFF\n# the test box\n", "OFF", 1))
+    write(DATA, "box_free_format.off", off_free_format())
+    write(DATA, "box_headerless.off", off("OFF").replace("OFF\n", "", 1))
 
     # -------------------------------------------------------------- malformed files
     M = lambda name, content: write(BAD, name, content)
@@ -481,7 +497,11 @@ def main():
     M("off_index_out_of_range.off", f.replace("4 0 1 2 3", "4 0 1 2 8"))
     M("off_4d.off", f.replace("OFF", "4OFF", 1))
     M("off_binary.off", "OFF BINARY\n" + "\0\0\0\x08")
-    M("off_face_too_few.off", f.replace("4 0 1 2 3 255 0 0", "4 0 1"))
+    # OFF is free-format: a short face reads on into the next line, so only the last one
+    # can be short.
+    M("off_face_too_few.off", f.rsplit("\n4 ", 1)[0] + "\n4 0 1\n")
+    M("off_glued_bad_count.off", f.replace("OFF\n# the test box\n8", "OFF8x", 1))
+    M("off_headerless_truncated.off", "\n".join(f.split("\n")[2:14]) + "\n")
     M("off_nan.off", f.replace("1.25 0.5 3.0", "1.25 inf 3.0", 1))
 
     s = nastran_small()

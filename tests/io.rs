@@ -77,6 +77,9 @@ const VALID: &[&str] = &[
     "box_utf16le.obj",
     "box_utf16be.obj",
     "box_created_by.ply",
+    "box_glued.off",
+    "box_free_format.off",
+    "box_headerless.off",
 ];
 
 #[test]
@@ -114,11 +117,16 @@ fn content_decides_where_the_extension_lies_or_is_missing() {
         ("box_free.bdf", Some("dat"), Format::Nastran),
         ("box_utf16le.obj", None, Format::Obj),
         ("box_utf16be.obj", None, Format::Obj),
+        ("box_glued.off", None, Format::Off),
+        ("box_headerless.off", Some("off"), Format::Off),
     ];
     for (name, ext, format) in cases {
         let bytes = std::fs::read(data(name)).unwrap();
         assert_eq!(detect_format(&bytes, ext), Some(format), "{name}");
     }
+    // A headerless OFF starts with its counts: only the extension tells it.
+    let bytes = std::fs::read(data("box_headerless.off")).unwrap();
+    assert_eq!(detect_format(&bytes, None), None);
 }
 
 /// The reader's warnings for a file, each of which starts with the path.
@@ -471,8 +479,12 @@ malformed! {
         "vertex index 8 is out of range";
     off_4d: "off_4d.off" => Line(1), "'4OFF'";
     off_binary: "off_binary.off" => Line(1), "binary OFF is not supported";
-    off_face_too_few: "off_face_too_few.off" => Line(12),
-        "the face declares 4 vertices but lists fewer";
+    off_face_too_few: "off_face_too_few.off" => Line(17),
+        "the file ends inside face 6 of 6: it declares 4 vertices and lists 2";
+    off_glued_bad_count: "off_glued_bad_count.off" => Line(1),
+        "vertex count must be a non-negative integer, got '8x'";
+    off_headerless_truncated: "off_headerless_truncated.off" => Line(12),
+        "the file ends after 3 of the 6 faces";
     off_nan: "off_nan.off" => Line(4), "y coordinate 'inf' is not finite";
 
     nastran_unknown_grid: "nastran_unknown_grid.dat" => Line(17),
