@@ -355,14 +355,104 @@ def off_free_format():
     return "\n".join(out) + "\n"
 
 
+def frame(a, b, c):
+    """The axes of a Nastran system from its points A, B, C (as the reader builds them)."""
+    sub = lambda p, q: [p[i] - q[i] for i in range(3)]
+    cross = lambda p, q: [p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2],
+                          p[0] * q[1] - p[1] * q[0]]
+    unit = lambda p: [x / math.sqrt(sum(y * y for y in p)) for x in p]
+    e3 = unit(sub(b, a))
+    e2 = unit(cross(e3, sub(c, a)))
+    e1 = cross(e2, e3)
+    return a, [e1, e2, e3]
 
 
+def to_local(p, system):
+    """Basic point `p` in `system` = (kind, origin, axes): rectangular, cylindrical (R, theta,
+    z) or spherical (R, theta, phi), degrees."""
+    kind, o, axes = system
+    d = [p[i] - o[i] for i in range(3)]
+    q = [sum(axes[k][i] * d[i] for i in range(3)) for k in range(3)]
+    if kind == "R":
+        return q
+    if kind == "C":
+        return [math.hypot(q[0], q[1]), math.degrees(math.atan2(q[1], q[0])), q[2]]
+    r = math.sqrt(sum(x * x for x in q))
+    return [r, math.degrees(math.acos(q[2] / r)), math.degrees(math.atan2(q[1], q[0]))]
 
 
+def nastran_local_systems():
+    """The box with its GRIDs in local systems: CORD2R in basic, CORD2C in it, CORD2S in the
+    CORD2C (its points in cylindrical coordinates), CORD1C through three GRIDs that are
+    themselves in local systems; cards in any order."""
+    basic = {}
+    systems = {}
+    cards = ["$ the box, GRIDs in nested local coordinate systems", "BEGIN BULK"]
+    def define(cid, kind, rid, a, b, c):
+        o, axes = frame(a, b, c)
+        systems[cid] = (kind, o, axes)
+        pts = [to_local(p, systems[rid]) if rid else p for p in (a, b, c)]
+        f = [repr(x) for p in pts for x in p]
+        cards.append(f"CORD2{kind},{cid},{rid}," + ",".join(f[:6]))
+        cards.append("+," + ",".join(f[6:]))
+    define(10, "R", 0, [5.0, -3.0, 2.0], [5.6, -2.2, 2.0], [4.0, -3.0, 7.5])
+    define(20, "C", 10, [1.0, 2.0, -1.0], [1.3, 2.1, 3.0], [-4.0, 0.5, 0.0])
+    define(30, "S", 20, [-2.0, 1.0, 1.0], [-2.0, -3.0, 1.5], [7.0, 1.0, 2.0])
+    cp = [0, 10, 20, 30, 40, 10, 20, 30]
+    # CORD1C 40 through GRIDs of corners 1 (origin), 2 (z axis), 3 (xz plane).
+    o, axes = frame(VERTS[1], VERTS[2], VERTS[3])
+    systems[40] = ("C", o, axes)
+    grids = []
+    for i, v in enumerate(VERTS):
+        local = to_local(v, systems[cp[i]]) if cp[i] else list(v)
+        grids.append(f"GRID,{IDS[i]},{cp[i]}," + ",".join(repr(x) for x in local))
+    # Elements, the CORD1C and some GRIDs before the systems they use: bulk data is unordered.
+    out = cards[:2] + [f"CORD1C,40,{IDS[1]},{IDS[2]},{IDS[3]}"] + grids[:4]
+    out += cards[2:] + grids[4:]
+    out += ["PSHELL,1,1,1.0", "=,*1,=,*0.5", "=(2)"]  # replicating a card we ignore
+    for k, q in enumerate(QUADS):
+        out.append(f"CQUAD4,{k + 1},1," + ",".join(str(IDS[i]) for i in q))
+    out.append("ENDDATA")
+    return "\n".join(out) + "\n"
 
 
+def nastran_local_point():
+    """One GRID in each kind of system, where the maths of the reader's docs puts it (see
+    tests/io.rs for the expected basic coordinates)."""
+    return "\n".join([
+        "BEGIN BULK",
+        "$ x axis along basic y, origin (1, 2, 3)",
+        "CORD2R         1       0      1.      2.      3.      1.      2.      4.+R1",
+        "+R1           1.      3.      3.",
+        "$ cylindrical, defined in system 1 by the same points",
+        "CORD2C,2,1,0.,0.,0.,0.,0.,1.",
+        "+,1.,0.,0.",
+        "CORD2S,3,,0.,0.,0.,0.,0.,1.,",
+        ",1.,0.,0.",
+        "$ through GRIDs 1 (origin), 2 (z axis) and 3 (xz plane), themselves in 1, 2 and 3",
+        "CORD1R,4,1,2,3",
+        "GRID,1,1,1.,0.,0.",
+        "GRID,2,2,2.,90.,5.",
+        "GRID,3,3,2.,90.,90.",
+        "GRID,4,4,0.,0.,0.",
+        "GRID,5,4,0.,0.,5.4772255750516611",
+        "CTRIA3,1,1,1,2,3",
+        "CTRIA3,2,1,3,4,5",
+        "ENDDATA",
+    ]) + "\n"
 
 
+def nastran_superelements():
+    """The box in the main bulk data, and again shifted 10 along x in superelement 1 with the
+    same GRID ids."""
+    s = nastran_small()
+    out = [s.split("ENDDATA")[0].rstrip("\n"), "BEGIN BULK SUPER=1"]
+    for i, v in enumerate(VERTS):
+        out.append(f"GRID,{IDS[i]},," + ",".join(repr(c) for c in (v[0] + 10, v[1], v[2])))
+    for k, q in enumerate(QUADS):
+        out.append(f"CQUAD4,{k + 1},1," + ",".join(str(IDS[i]) for i in q))
+    out.append("ENDDATA")
+    return "\n".join(out) + "\n"
 
 
 def main():
@@ -410,6 +500,9 @@ def main():
     write(DATA, "box_glued.off", off("OFF").replace("OFF\n# the test box\n", "OFF", 1))
     write(DATA, "box_free_format.off", off_free_format())
     write(DATA, "box_headerless.off", off("OFF").replace("OFF\n", "", 1))
+    write(DATA, "box_local_systems.bdf", nastran_local_systems())
+    write(DATA, "local_systems_point.dat", nastran_local_point())
+    write(DATA, "box_superelements.dat", nastran_superelements())
 
     # -------------------------------------------------------------- malformed files
     M = lambda name, content: write(BAD, name, content)
@@ -519,6 +612,15 @@ def main():
     M("nastran_grid_id_not_integer.dat", s.replace("GRID    " + f8(33), "GRID    " + f8("33.5"), 1))
     M("nastran_no_elements.dat", s.split("PSHELL")[0] + "ENDDATA\n")
     M("nastran_free_bad_real.bdf", "GRID,1,,0.,0.,0.\nGRID,2,,1.0E,0.,0.\n")
+    M("nastran_cord_cycle.dat", "BEGIN BULK\nGRID,1,1,0.,0.,0.\nCORD2R,1,2,0.,0.,0.,0.,0.,1.\n"
+      "+,1.,0.,0.\nCORD2C,2,1,0.,0.,0.,0.,0.,1.\n+,1.,0.,0.\nENDDATA\n")
+    M("nastran_cord_collinear.dat", "BEGIN BULK\nGRID,1,7,1.,2.,3.\n$ C on the z axis\n"
+      "CORD2S,7,0,0.,0.,0.,0.,0.,1.\n+,0.,0.,2.\nENDDATA\n")
+    M("nastran_replication.bdf",
+      nastran_free().replace("GRID,2,,", "=,*1,=,*0.5,==\nGRID,2,,", 1))
+    M("nastran_super_unknown_grid.dat",
+      nastran_superelements().replace("BEGIN BULK SUPER=1\nGRID,1001,,", "BEGIN BULK SUPER=1\nGRID,1000,,"))
+    M("nastran_auxmodel.dat", nastran_small().replace("BEGIN BULK", "BEGIN BULK AUXMODEL=1"))
     M("unknown_format.bin", "hello, world\nthis is no mesh\n")
 
 

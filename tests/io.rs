@@ -221,6 +221,76 @@ fn ply_triangle_strips_give_the_box() {
     }
 }
 
+fn assert_near(p: [f64; 3], q: [f64; 3], tol: f64, what: &str) {
+    for c in 0..3 {
+        assert!((p[c] - q[c]).abs() <= tol, "{what}: {p:?} is not {q:?}");
+    }
+}
+
+#[test]
+fn nastran_local_systems_land_in_basic_coordinates() {
+    // One GRID in each kind of system (local_systems_point.dat), worked by hand:
+    // CORD2R 1: origin (1, 2, 3), z = basic z, x towards C - A = basic y, so y = -basic x.
+    // GRID 1 (1, 0, 0) in 1 is (1, 3, 3). CORD2C 2 is system 1 made cylindrical (its points
+    // are given in 1): GRID 2 (R 2, theta 90, z 5) is 1 + 2 y + 5 z = (1, 2, 3) + (-2, 0, 0) +
+    // (0, 0, 5) = (-1, 2, 8). CORD2S 3 is basic made spherical: GRID 3 (R 2, theta 90,
+    // phi 90) is (0, 2, 0). CORD1R 4 runs from GRID 1 towards GRID 2 (z) with GRID 3 in its
+    // xz plane: GRID 4 at its origin is GRID 1's point, GRID 5 at z = |G2 - G1| = sqrt(30)
+    // is GRID 2's.
+    let mesh = read_mesh(&data("local_systems_point.dat")).unwrap();
+    let expected = [
+        [1.0, 3.0, 3.0],
+        [-1.0, 2.0, 8.0],
+        [0.0, 2.0, 0.0],
+        [1.0, 3.0, 3.0],
+        [-1.0, 2.0, 8.0],
+    ];
+    assert_eq!(mesh.n_vertices(), 5);
+    for (k, (&p, q)) in mesh.positions.iter().zip(expected).enumerate() {
+        assert_near(p, q, 1e-12, &format!("GRID {}", k + 1));
+    }
+    assert_eq!(mesh.triangles, vec![[0, 1, 2], [2, 3, 4]]);
+    // The box with every GRID in a local system, nested three deep (a CORD2S defined in a
+    // CORD2C defined in a CORD2R; a CORD1C through GRIDs in those), cards in any order.
+    let mesh = read_mesh(&data("box_local_systems.bdf")).unwrap();
+    let expected = the_box();
+    assert_eq!(mesh.triangles, expected.triangles);
+    for (k, (&p, &q)) in mesh.positions.iter().zip(&expected.positions).enumerate() {
+        assert_near(p, q, 1e-9, &format!("vertex {k}"));
+    }
+    // The same box as written in basic coordinates: the systems are not a no-op.
+    let text = std::fs::read_to_string(data("box_local_systems.bdf")).unwrap();
+    assert!(
+        !text.contains("GRID,17,10,-1.25,1.0,3.0"),
+        "GRID 17 is written in system 10"
+    );
+}
+
+#[test]
+fn nastran_superelements_are_separate_parts() {
+    let path = data("box_superelements.dat");
+    let mesh = read_mesh(&path).unwrap();
+    let boxed = the_box();
+    let v = validate(&mesh).unwrap();
+    assert_eq!((v.vertices, v.faces, v.components), (16, 24, 2));
+    assert_eq!(&mesh.positions[..8], &boxed.positions[..]);
+    for (p, q) in mesh.positions[8..].iter().zip(&boxed.positions) {
+        assert_eq!(*p, [q[0] + 10.0, q[1], q[2]]);
+    }
+    assert_eq!(&mesh.triangles[..12], &boxed.triangles[..]);
+    for (t, u) in mesh.triangles[12..].iter().zip(&boxed.triangles) {
+        assert_eq!(*t, u.map(|i| i + 8));
+    }
+    assert_eq!(
+        warnings("box_superelements.dat"),
+        vec![
+            "read 1 superelement partition(s) (SUPER=1 at line 26) apart from the main bulk \
+             data: each has its own GRID ids and is its own part of the mesh"
+                .to_string()
+        ]
+    );
+}
+
 /// Our STL reader against stl_io on the same files: same triangles, corner by corner.
 #[test]
 fn stl_matches_stl_io() {
@@ -495,7 +565,18 @@ malformed! {
         "GRID 2 coordinate X1 '1.25+' is not a finite Nastran real";
     nastran_duplicate_grid: "nastran_duplicate_grid.dat" => Line(8),
         "GRID 1001 is defined twice (first at line 7)";
-    nastran_nonzero_cp: "nastran_nonzero_cp.dat" => Line(9), "coordinate system CP=5";
+    nastran_nonzero_cp: "nastran_nonzero_cp.dat" => Line(9),
+        "GRID 2 is given in coordinate system CP=5, which no CORD2R/C/S or CORD1R/C/S card defines";
+    nastran_cord_cycle: "nastran_cord_cycle.dat" => Line(3),
+        "CORD2R 1 is defined through itself (systems 1 -> 2 -> 1)";
+    nastran_cord_collinear: "nastran_cord_collinear.dat" => Line(4),
+        "CORD2S 7: its points A, B and C (origin, z axis, xz plane) coincide or are collinear";
+    nastran_replication: "nastran_replication.bdf" => Line(6),
+        "replication ('=') of the GRID card at line 4 is not supported";
+    nastran_super_unknown_grid: "nastran_super_unknown_grid.dat" => Line(35),
+        "element refers to GRID 1001 which is not defined in superelement 1";
+    nastran_auxmodel: "nastran_auxmodel.dat" => Line(5),
+        "partition 'BEGIN AUXMODEL=1' is not read";
     nastran_non_utf8: "nastran_non_utf8.dat" => Line(11), "not valid UTF-8";
     nastran_orphan_continuation: "nastran_orphan_continuation.dat" => Line(2),
         "a continuation line without a card before it";

@@ -8,7 +8,7 @@
 //! seen: allocations grow with the bytes actually present.
 //!
 //! What a reader skipped or assumed without refusing the file (statements it does not use, an
-//! unknown PLY header line) comes back as warnings from
+//! unknown PLY header line, superelement partitions read apart) comes back as warnings from
 //! [`read_mesh_warned`] and [`parse_mesh_warned`], which the pipeline puts into the report's
 //! `warnings`; [`read_mesh`] and [`parse_mesh`] drop them.
 
@@ -253,7 +253,7 @@ pub fn parse_as_warned(bytes: &[u8], format: Format) -> Result<MeshRead, ParseEr
         Format::Ply => ply::parse(bytes, &mut warnings),
         Format::Obj => obj::parse(bytes, &mut warnings),
         Format::Off => off::parse(bytes),
-        Format::Nastran => nastran::parse(bytes),
+        Format::Nastran => nastran::parse(bytes, &mut warnings),
     }?;
     if mesh.triangles.is_empty() {
         return Err(ParseError::whole(format!(
