@@ -588,3 +588,71 @@ malformed! {
     nastran_free_bad_real: "nastran_free_bad_real.bdf" => Line(2),
         "X1 '1.0E' is not a finite Nastran real";
 }
+
+/// Every reader on every test file cut short, with bytes flipped, or lines spliced from the
+/// formats' new syntax (continuations, strips, systems, partitions, replication): an error or
+/// a mesh whose indices are in range, never a panic.
+#[test]
+fn mangled_inputs_fail_cleanly() {
+    let mut files = Vec::new();
+    for dir in [data(""), malformed_path("")] {
+        for e in std::fs::read_dir(dir).unwrap() {
+            files.push(std::fs::read(e.unwrap().path()).unwrap());
+        }
+    }
+    let splices: &[&[u8]] = &[
+        b"\\\n",
+        b"\n-1 ",
+        b"\nCORD2C,9,9,0.,0.,0.,0.,0.,1.\n",
+        b"\nGRID,77,9,1.,2.,3.\n",
+        b"\nBEGIN SUPER=3\n",
+        b"\n=(4)\n",
+        b",*1,",
+        b"\nOFF",
+        b"\xff\xfe",
+        b" 3 0 1 2",
+        b"\nelement tristrips 2\nproperty list int int vertex_indices\n",
+    ];
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n.max(1) as u64) as usize
+    };
+    let formats = [
+        Format::Stl,
+        Format::Ply,
+        Format::Obj,
+        Format::Off,
+        Format::Nastran,
+    ];
+    for bytes in &files {
+        for _ in 0..300 {
+            let mut b = bytes.clone();
+            match next(3) {
+                0 => b.truncate(next(b.len() + 1)),
+                1 => {
+                    for _ in 0..1 + next(4) {
+                        let at = next(b.len());
+                        if at < b.len() {
+                            b[at] = next(256) as u8;
+                        }
+                    }
+                }
+                _ => {
+                    let at = next(b.len() + 1);
+                    let s = splices[next(splices.len())];
+                    b.splice(at..at, s.iter().copied());
+                }
+            }
+            for format in formats {
+                if let Ok(m) = parse_as(&b, format) {
+                    let n = m.n_vertices() as u32;
+                    assert!(m.triangles.iter().flatten().all(|&i| i < n));
+                    assert!(m.positions.iter().flatten().all(|c| c.is_finite()));
+                }
+            }
+        }
+    }
+}

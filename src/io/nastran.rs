@@ -328,14 +328,27 @@ struct Model {
     elements: Vec<([i64; 3], usize, i64)>,
     /// The partition being read.
     part: i64,
-    /// Superelement partitions, with the line of their first BEGIN.
+    /// Superelement partitions, with the line of their first BEGIN, in file order.
     parts: Vec<(i64, usize)>,
+    /// The same, as a set.
+    parts_seen: std::collections::HashSet<i64, BuildHasherDefault<text::FastHasher>>,
 }
 
 /// `v` scaled to unit length, unless it is shorter than `1e-12 scale` (or not finite).
+/// Scaled by its largest component first, so huge coordinates do not overflow.
 fn unit(v: [f64; 3], scale: f64) -> Option<[f64; 3]> {
-    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    (n.is_finite() && n > 0.0 && n > 1e-12 * scale).then(|| [v[0] / n, v[1] / n, v[2] / n])
+    let m = amax(v);
+    if !(m.is_finite() && m > 0.0) {
+        return None;
+    }
+    let w = v.map(|x| x / m);
+    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    (m * n > 1e-12 * scale).then(|| w.map(|x| x / n))
+}
+
+/// The largest absolute component of `a`.
+fn amax(a: [f64; 3]) -> f64 {
+    a[0].abs().max(a[1].abs()).max(a[2].abs())
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -348,10 +361,6 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     ]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
 /// A coordinate system in basic coordinates: its type, origin and unit axes.
@@ -373,9 +382,9 @@ impl Frame {
     /// (basic coordinates): `e3 = (b - a) / |b - a|`, `e2 = e3 x (c - a)` normalised,
     /// `e1 = e2 x e3`. `None` when the points coincide or are collinear.
     fn from_points(sys: Sys, [a, b, c]: [[f64; 3]; 3]) -> Option<Frame> {
-        let e3 = unit(sub(b, a), norm(a).max(norm(b)))?;
+        let e3 = unit(sub(b, a), amax(a).max(amax(b)))?;
         let ac = sub(c, a);
-        let e2 = unit(cross(e3, ac), norm(ac))?;
+        let e2 = unit(cross(e3, ac), amax(ac))?;
         let e1 = cross(e2, e3);
         Some(Frame {
             sys,
@@ -736,7 +745,18 @@ impl Model {
         };
         let mut basic = Vec::with_capacity(self.locals.len());
         for l in &self.locals {
-            basic.push((l.index, r.grid(l.index)?));
+            let p = r.grid(l.index)?;
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(ParseError::line(
+                    l.line,
+                    format!(
+                        "GRID {} in coordinate system CP={} lands outside the range of finite \
+                         numbers",
+                        l.id, l.cp
+                    ),
+                ));
+            }
+            basic.push((l.index, p));
         }
         for (index, p) in basic {
             self.positions[index as usize] = p;
@@ -867,7 +887,7 @@ pub fn parse(bytes: &[u8], warnings: &mut Vec<String>) -> Result<Mesh, ParseErro
             model.finish_card(&card)?;
             card.open = false;
             model.part = partition(no, rest)?;
-            if model.part != MAIN && !model.parts.iter().any(|p| p.0 == model.part) {
+            if model.part != MAIN && model.parts_seen.insert(model.part) {
                 model.parts.push((model.part, no));
             }
             continue;
@@ -1124,6 +1144,20 @@ CTRIA3         1       1       7       9      11\nENDDATA\n";
             .collect();
         let m = read(&format!("GRID,1,200,0.,0.,0.\n{chain}{tri}")).unwrap();
         assert_eq!(m.positions[0], [0.0, 0.0, 200.0]);
+    }
+
+    #[test]
+    fn a_point_beyond_finite_numbers_is_an_error() {
+        let s = "CORD2R,1,,1.7+308,0.,0.,1.7+308,0.,1.+300\n+,1.70001+308,0.,0.\n\
+                 GRID,1,1,1.7+308,0.,0.\n\
+                 GRID,2,,0.,0.,0.\nGRID,3,,1.,0.,0.\nCTRIA3,1,1,1,2,3\n";
+        let e = read(s).unwrap_err();
+        assert_eq!(e.at, Location::Line(3));
+        assert!(
+            e.message.contains("outside the range of finite numbers"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]
