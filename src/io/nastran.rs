@@ -81,6 +81,25 @@ impl Field {
     }
 }
 
+/// The fields of a card, those not filled by its lines blank.
+struct Filled<'a> {
+    fields: &'a [Field; FIELDS],
+    filled: usize,
+}
+
+static BLANK: Field = Field::EMPTY;
+
+impl std::ops::Index<usize> for Filled<'_> {
+    type Output = Field;
+    fn index(&self, k: usize) -> &Field {
+        if k < self.filled {
+            &self.fields[k]
+        } else {
+            &BLANK
+        }
+    }
+}
+
 /// The type of a coordinate system.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Sys {
@@ -545,7 +564,11 @@ impl Model {
         if !card.open || card.kind == Kind::Other {
             return Ok(());
         }
-        let f = &card.fields;
+        // Fields past those filled are blank, whatever an earlier card left there.
+        let f = Filled {
+            fields: &card.fields,
+            filled: card.filled,
+        };
         // Only errors need the name as text.
         let name = || card.name();
         if let Some(line) = card.replicated {
@@ -1144,6 +1167,20 @@ CTRIA3         1       1       7       9      11\nENDDATA\n";
             .collect();
         let m = read(&format!("GRID,1,200,0.,0.,0.\n{chain}{tri}")).unwrap();
         assert_eq!(m.positions[0], [0.0, 0.0, 200.0]);
+    }
+
+    #[test]
+    fn fields_a_card_leaves_out_are_blank() {
+        // GRID* without its continuation: X3 is blank (0.0), not the CTRIA3's G3 before it.
+        let s = "GRID,2,,0.,1.,0.\nGRID,3,,1.,0.,0.\nCTRIA3,1,1,7,2,3\nGRID*,7,0,1.,2.\n";
+        assert_eq!(read(s).unwrap().positions[2], [1.0, 2.0, 0.0]);
+        // CORD2R* with only its first line, after a CORD2R that has all its points: B and C
+        // are blank, the origin, not the first card's.
+        let s = "CORD2R,1,,0.,0.,0.,0.,0.,1.\n+,1.,0.,0.\nCORD2R*,2,0,0.,0.\nGRID,1,2,1.,0.,0.\n\
+                 GRID,2,,0.,0.,0.\nGRID,3,,1.,0.,0.\nCTRIA3,1,1,1,2,3\n";
+        let e = read(s).unwrap_err();
+        assert_eq!(e.at, Location::Line(3));
+        assert!(e.message.contains("collinear"), "{}", e.message);
     }
 
     #[test]
