@@ -398,9 +398,10 @@ fn add(triangles: &mut Vec<[u32; 3]>, shape: Option<Shape>, poly: &[u32]) {
     }
 }
 
-/// Checks corner `i` of a face (`strip` false) or a strip, where `-1` is a restart.
+/// Checks corner `i` of a face (`strip` false) or a strip, where `-1` is a restart (also
+/// 4294967295, `-1` written as a `uint`, never a valid index).
 fn corner(i: i64, n: u64, strip: bool) -> Result<u32, String> {
-    if strip && i == -1 {
+    if strip && (i == -1 || i == u32::MAX as i64) {
         return Ok(RESTART);
     }
     check_index(i, n).map_err(|m| {
