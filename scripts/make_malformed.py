@@ -271,6 +271,190 @@ def nastran_elements_first():
     return "\n".join(out) + "\n"
 
 
+# ---------------------------------------------------------------------------------- more
+# Inputs other readers or the formats' specifications accept (issue 11, item 5).
+
+
+def utf16(text, endian):
+    """`text` as UTF-16 with its byte-order mark."""
+    return (b"\xff\xfe" if endian == "little" else b"\xfe\xff") + text.encode(
+        "utf-16-le" if endian == "little" else "utf-16-be")
+
+
+def obj_continued_unknown():
+    """The box with backslash continuations, statements we do not use, and a Latin-1 name."""
+    out = ["# the test box, continued lines", "mtllib box.mtl", "o box"]
+    for i, v in enumerate(VERTS):
+        c = [fmt(x) for x in v]
+        if i % 3 == 0:
+            out.append(f"v {c[0]} \\")
+            out.append(f"  {c[1]} {c[2]}")
+        else:
+            out.append("v " + " ".join(c))
+    out.append("vw 1 0.5")
+    out.append("usemtl_name_only_here")  # an exporter's own keyword, no arguments
+    for k, q in enumerate(QUADS):
+        if k == 1:
+            out.append("f " + " ".join(str(i + 1) for i in q[:2]) + " \\")
+            out.append("  " + " ".join(str(i + 1) for i in q[2:]))
+        else:
+            out.append("f " + " ".join(str(i + 1) for i in q))
+        if k == 2:
+            out.append("t crease 2/1 1 2 3.0")
+    out.append("t crease 2/1 2 3 1.0")
+    return "\n".join(out).encode() + b"\nusemtl m\xe9tal\n"
+
+
+def ply_tristrips(binary=False):
+    """The box as two triangle strips (-1 restarts), one joined by degenerate triangles."""
+    # Quad (a, b, c, d), fanned (a b c) (a c d), is the strip b c a d. Quads 0-2 are joined
+    # by repeating the last corner of one and the first of the next (two degenerate
+    # triangles, and one more to keep the parity); quads 3-5 are separate strips.
+    strip_a = []
+    for k, q in enumerate(QUADS[:3]):
+        s = [q[1], q[2], q[0], q[3]]
+        if strip_a:
+            strip_a += [strip_a[-1], s[0]]
+            if len(strip_a) % 2 == 1:
+                strip_a.append(s[0])
+        strip_a += s
+    strip_b = []
+    for q in QUADS[3:]:
+        if strip_b:
+            strip_b.append(-1)
+        strip_b += [q[1], q[2], q[0], q[3]]
+    strips = [strip_a, strip_b]
+    h = ["ply", "format " + ("binary_little_endian" if binary else "ascii") + " 1.0",
+         f"element vertex {len(VERTS)}", "property float x", "property float y",
+         "property float z", f"element tristrips {len(strips)}",
+         "property list int int vertex_indices", "end_header"]
+    if not binary:
+        body = [" ".join(fmt(c) for c in v) for v in VERTS]
+        body += [f"{len(s)} " + " ".join(str(i) for i in s) for s in strips]
+        return "\n".join(h + body) + "\n"
+    b = ("\n".join(h) + "\n").encode()
+    for v in VERTS:
+        b += struct.pack("<3f", *v)
+    for s in strips:
+        b += struct.pack("<i", len(s)) + struct.pack(f"<{len(s)}i", *s)
+    return b
+
+
+def off_free_format():
+    """The box as free-format OFF: records over several lines, several on one line."""
+    out = ["OFF # free format", f"{len(VERTS)}", f"{len(QUADS)} 12"]
+    flat = [fmt(c) for v in VERTS for c in v]
+    # Two vertices and a half a line, the rest on the next: records cross lines.
+    for k in range(0, len(flat), 7):
+        out.append(" ".join(flat[k:k + 7]) + "  # seven values")
+    faces = [["4"] + [str(i) for i in q] for q in QUADS]
+    out.append(" ".join(faces[0][:3]))           # a face over two lines,
+    out.append(" ".join(faces[0][3:]) + " 255 0 0")   # with its colour
+    out.append(" ".join(faces[1] + faces[2]))    # two faces on a line
+    out.append(" ".join(faces[3] + faces[4] + faces[5]))
+    return "\n".join(out) + "\n"
+
+
+def frame(a, b, c):
+    """The axes of a Nastran system from its points A, B, C (as the reader builds them)."""
+    sub = lambda p, q: [p[i] - q[i] for i in range(3)]
+    cross = lambda p, q: [p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2],
+                          p[0] * q[1] - p[1] * q[0]]
+    unit = lambda p: [x / math.sqrt(sum(y * y for y in p)) for x in p]
+    e3 = unit(sub(b, a))
+    e2 = unit(cross(e3, sub(c, a)))
+    e1 = cross(e2, e3)
+    return a, [e1, e2, e3]
+
+
+def to_local(p, system):
+    """Basic point `p` in `system` = (kind, origin, axes): rectangular, cylindrical (R, theta,
+    z) or spherical (R, theta, phi), degrees."""
+    kind, o, axes = system
+    d = [p[i] - o[i] for i in range(3)]
+    q = [sum(axes[k][i] * d[i] for i in range(3)) for k in range(3)]
+    if kind == "R":
+        return q
+    if kind == "C":
+        return [math.hypot(q[0], q[1]), math.degrees(math.atan2(q[1], q[0])), q[2]]
+    r = math.sqrt(sum(x * x for x in q))
+    return [r, math.degrees(math.acos(q[2] / r)), math.degrees(math.atan2(q[1], q[0]))]
+
+
+def nastran_local_systems():
+    """The box with its GRIDs in local systems: CORD2R in basic, CORD2C in it, CORD2S in the
+    CORD2C (its points in cylindrical coordinates), CORD1C through three GRIDs that are
+    themselves in local systems; cards in any order."""
+    basic = {}
+    systems = {}
+    cards = ["$ the box, GRIDs in nested local coordinate systems", "BEGIN BULK"]
+    def define(cid, kind, rid, a, b, c):
+        o, axes = frame(a, b, c)
+        systems[cid] = (kind, o, axes)
+        pts = [to_local(p, systems[rid]) if rid else p for p in (a, b, c)]
+        f = [repr(x) for p in pts for x in p]
+        cards.append(f"CORD2{kind},{cid},{rid}," + ",".join(f[:6]))
+        cards.append("+," + ",".join(f[6:]))
+    define(10, "R", 0, [5.0, -3.0, 2.0], [5.6, -2.2, 2.0], [4.0, -3.0, 7.5])
+    define(20, "C", 10, [1.0, 2.0, -1.0], [1.3, 2.1, 3.0], [-4.0, 0.5, 0.0])
+    define(30, "S", 20, [-2.0, 1.0, 1.0], [-2.0, -3.0, 1.5], [7.0, 1.0, 2.0])
+    cp = [0, 10, 20, 30, 40, 10, 20, 30]
+    # CORD1C 40 through GRIDs of corners 1 (origin), 2 (z axis), 3 (xz plane).
+    o, axes = frame(VERTS[1], VERTS[2], VERTS[3])
+    systems[40] = ("C", o, axes)
+    grids = []
+    for i, v in enumerate(VERTS):
+        local = to_local(v, systems[cp[i]]) if cp[i] else list(v)
+        grids.append(f"GRID,{IDS[i]},{cp[i]}," + ",".join(repr(x) for x in local))
+    # Elements, the CORD1C and some GRIDs before the systems they use: bulk data is unordered.
+    out = cards[:2] + [f"CORD1C,40,{IDS[1]},{IDS[2]},{IDS[3]}"] + grids[:4]
+    out += cards[2:] + grids[4:]
+    out += ["PSHELL,1,1,1.0", "=,*1,=,*0.5", "=(2)"]  # replicating a card we ignore
+    for k, q in enumerate(QUADS):
+        out.append(f"CQUAD4,{k + 1},1," + ",".join(str(IDS[i]) for i in q))
+    out.append("ENDDATA")
+    return "\n".join(out) + "\n"
+
+
+def nastran_local_point():
+    """One GRID in each kind of system, where the maths of the reader's docs puts it (see
+    tests/io.rs for the expected basic coordinates)."""
+    return "\n".join([
+        "BEGIN BULK",
+        "$ x axis along basic y, origin (1, 2, 3)",
+        "CORD2R         1       0      1.      2.      3.      1.      2.      4.+R1",
+        "+R1           1.      3.      3.",
+        "$ cylindrical, defined in system 1 by the same points",
+        "CORD2C,2,1,0.,0.,0.,0.,0.,1.",
+        "+,1.,0.,0.",
+        "CORD2S,3,,0.,0.,0.,0.,0.,1.,",
+        ",1.,0.,0.",
+        "$ through GRIDs 1 (origin), 2 (z axis) and 3 (xz plane), themselves in 1, 2 and 3",
+        "CORD1R,4,1,2,3",
+        "GRID,1,1,1.,0.,0.",
+        "GRID,2,2,2.,90.,5.",
+        "GRID,3,3,2.,90.,90.",
+        "GRID,4,4,0.,0.,0.",
+        "GRID,5,4,0.,0.,5.4772255750516611",
+        "CTRIA3,1,1,1,2,3",
+        "CTRIA3,2,1,3,4,5",
+        "ENDDATA",
+    ]) + "\n"
+
+
+def nastran_superelements():
+    """The box in the main bulk data, and again shifted 10 along x in superelement 1 with the
+    same GRID ids."""
+    s = nastran_small()
+    out = [s.split("ENDDATA")[0].rstrip("\n"), "BEGIN BULK SUPER=1"]
+    for i, v in enumerate(VERTS):
+        out.append(f"GRID,{IDS[i]},," + ",".join(repr(c) for c in (v[0] + 10, v[1], v[2])))
+    for k, q in enumerate(QUADS):
+        out.append(f"CQUAD4,{k + 1},1," + ",".join(str(IDS[i]) for i in q))
+    out.append("ENDDATA")
+    return "\n".join(out) + "\n"
+
+
 def main():
     # -------------------------------------------------------------- valid files
     write(DATA, "box_ascii.stl", stl_ascii())
@@ -305,6 +489,20 @@ def main():
     soup = stl_ascii().replace(" ".join(fmt(c) for c in VERTS[5]),
                                " ".join(fmt(c + 1e-7) for c in VERTS[5]), 1)
     write(DATA, "box_rounded.stl", soup)
+    # Inputs other readers or the specifications accept (issue 11, item 5).
+    write(DATA, "box_continued_unknown.obj", obj_continued_unknown())
+    write(DATA, "box_utf16le.obj", utf16(obj(), "little"))
+    write(DATA, "box_utf16be.obj", utf16(obj(), "big"))
+    write(DATA, "box_created_by.ply",
+          ply_ascii().replace("comment the test box", "Created by make_malformed.py"))
+    write(DATA, "box_tristrips.ply", ply_tristrips())
+    write(DATA, "box_tristrips_le.ply", ply_tristrips(binary=True))
+    write(DATA, "box_glued.off", off("OFF").replace("OFF\n# the test box\n", "OFF", 1))
+    write(DATA, "box_free_format.off", off_free_format())
+    write(DATA, "box_headerless.off", off("OFF").replace("OFF\n", "", 1))
+    write(DATA, "box_local_systems.bdf", nastran_local_systems())
+    write(DATA, "local_systems_point.dat", nastran_local_point())
+    write(DATA, "box_superelements.dat", nastran_superelements())
 
     # -------------------------------------------------------------- malformed files
     M = lambda name, content: write(BAD, name, content)
@@ -363,6 +561,8 @@ def main():
     M("ply_points_only.ply",
       ply_ascii().split("element face")[0] + "end_header\n"
       + "\n".join(ply_ascii().split("end_header\n")[1].split("\n")[:8]) + "\n")
+    M("ply_misspelt_property.ply", ply_ascii().replace("property float z", "proprety float z"))
+    M("ply_tristrips_bad_index.ply", ply_tristrips().replace(" -1 ", " -2 ", 1))
     M("ply_float_indices.ply",
       ply_ascii().replace("property list uchar int vertex_indices",
                           "property list uchar float vertex_indices"))
@@ -376,7 +576,11 @@ def main():
     M("obj_face_two_corners.obj", o.replace("f 4 3 7 6", "f 4 3"))
     M("obj_bad_corner.obj", o.replace("f 4 3 7 6", "f 4 x/2 7 6"))
     M("obj_missing_coordinate.obj", o.replace("v 1.25 0.5 3.0", "v 1.25 0.5"))
-    M("obj_unknown_statement.obj", o.replace("s off", "vx 1 2 3"))
+    M("obj_continued_bad_corner.obj", o.replace("f 4 3 7 6", "f 4 3 \\\n  7 x/2 6"))
+    M("obj_vertex_without_keyword.obj", o.replace("v 1.25 0.5 3.0", "1.25 0.5 3.0"))
+    M("obj_utf16_unpaired_surrogate.obj",
+      utf16(o, "little").replace("usemtl".encode("utf-16-le"),
+                                 b"\x00\xd8" + "semtl".encode("utf-16-le")))
     M("obj_points_only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1 2 3\n")
 
     f = off()
@@ -386,7 +590,11 @@ def main():
     M("off_index_out_of_range.off", f.replace("4 0 1 2 3", "4 0 1 2 8"))
     M("off_4d.off", f.replace("OFF", "4OFF", 1))
     M("off_binary.off", "OFF BINARY\n" + "\0\0\0\x08")
-    M("off_face_too_few.off", f.replace("4 0 1 2 3 255 0 0", "4 0 1"))
+    # OFF is free-format: a short face reads on into the next line, so only the last one
+    # can be short.
+    M("off_face_too_few.off", f.rsplit("\n4 ", 1)[0] + "\n4 0 1\n")
+    M("off_glued_bad_count.off", f.replace("OFF\n# the test box\n8", "OFF8x", 1))
+    M("off_headerless_truncated.off", "\n".join(f.split("\n")[2:14]) + "\n")
     M("off_nan.off", f.replace("1.25 0.5 3.0", "1.25 inf 3.0", 1))
 
     s = nastran_small()
@@ -404,6 +612,15 @@ def main():
     M("nastran_grid_id_not_integer.dat", s.replace("GRID    " + f8(33), "GRID    " + f8("33.5"), 1))
     M("nastran_no_elements.dat", s.split("PSHELL")[0] + "ENDDATA\n")
     M("nastran_free_bad_real.bdf", "GRID,1,,0.,0.,0.\nGRID,2,,1.0E,0.,0.\n")
+    M("nastran_cord_cycle.dat", "BEGIN BULK\nGRID,1,1,0.,0.,0.\nCORD2R,1,2,0.,0.,0.,0.,0.,1.\n"
+      "+,1.,0.,0.\nCORD2C,2,1,0.,0.,0.,0.,0.,1.\n+,1.,0.,0.\nENDDATA\n")
+    M("nastran_cord_collinear.dat", "BEGIN BULK\nGRID,1,7,1.,2.,3.\n$ C on the z axis\n"
+      "CORD2S,7,0,0.,0.,0.,0.,0.,1.\n+,0.,0.,2.\nENDDATA\n")
+    M("nastran_replication.bdf",
+      nastran_free().replace("GRID,2,,", "=,*1,=,*0.5,==\nGRID,2,,", 1))
+    M("nastran_super_unknown_grid.dat",
+      nastran_superelements().replace("BEGIN BULK SUPER=1\nGRID,1001,,", "BEGIN BULK SUPER=1\nGRID,1000,,"))
+    M("nastran_auxmodel.dat", nastran_small().replace("BEGIN BULK", "BEGIN BULK AUXMODEL=1"))
     M("unknown_format.bin", "hello, world\nthis is no mesh\n")
 
 

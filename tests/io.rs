@@ -4,7 +4,7 @@
 use shape_terra::Mesh;
 use shape_terra::io::{
     Format, Location, ReadError, ReadOptions, detect_format, parse_as, parse_mesh, read_mesh,
-    read_mesh_with,
+    read_mesh_warned, read_mesh_with,
 };
 use shape_terra::mesh::validate;
 use std::path::PathBuf;
@@ -72,6 +72,14 @@ const VALID: &[&str] = &[
     "box_stl_binary_named.dat",
     "box_off_no_extension",
     "box_nastran.txt",
+    // Accepted since issue 11, item 5 (see the tests below for their warnings).
+    "box_continued_unknown.obj",
+    "box_utf16le.obj",
+    "box_utf16be.obj",
+    "box_created_by.ply",
+    "box_glued.off",
+    "box_free_format.off",
+    "box_headerless.off",
 ];
 
 #[test]
@@ -107,11 +115,180 @@ fn content_decides_where_the_extension_lies_or_is_missing() {
         ("box.obj", None, Format::Obj),
         ("box_large.nas", None, Format::Nastran),
         ("box_free.bdf", Some("dat"), Format::Nastran),
+        ("box_utf16le.obj", None, Format::Obj),
+        ("box_utf16be.obj", None, Format::Obj),
+        ("box_glued.off", None, Format::Off),
+        ("box_headerless.off", Some("off"), Format::Off),
     ];
     for (name, ext, format) in cases {
         let bytes = std::fs::read(data(name)).unwrap();
         assert_eq!(detect_format(&bytes, ext), Some(format), "{name}");
     }
+    // A headerless OFF starts with its counts: only the extension tells it.
+    let bytes = std::fs::read(data("box_headerless.off")).unwrap();
+    assert_eq!(detect_format(&bytes, None), None);
+}
+
+/// The reader's warnings for a file, each of which starts with the path.
+fn warnings(name: &str) -> Vec<String> {
+    let path = data(name);
+    let read = read_mesh_warned(&path, &ReadOptions::default()).unwrap();
+    let prefix = format!("{}: ", path.display());
+    read.warnings
+        .iter()
+        .map(|w| {
+            w.strip_prefix(&prefix)
+                .unwrap_or_else(|| panic!("{name}: '{w}' does not start with the path"))
+                .to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn skipped_statements_and_header_lines_are_counted_warnings() {
+    assert_eq!(
+        warnings("box_continued_unknown.obj"),
+        vec![
+            "skipped 4 OBJ statements this reader does not use: 'vw' x1 (first at line 15), \
+             'usemtl_name_only_here' x1 (first at line 16), 't' x2 (first at line 21)"
+                .to_string()
+        ]
+    );
+    assert_eq!(
+        warnings("box_created_by.ply"),
+        vec![
+            "skipped 1 PLY header lines that start with no PLY keyword: 'Created' x1 (first at \
+             line 3)"
+                .to_string()
+        ]
+    );
+    // The files they vary warn of nothing.
+    for name in ["box.obj", "box_ascii.ply", "box.off", "box_small.dat"] {
+        assert_eq!(warnings(name), Vec::<String>::new(), "{name}");
+    }
+}
+
+#[test]
+fn reader_warnings_reach_the_report() {
+    let mut params = shape_terra::pipeline::Params::default();
+    params.skip_heat = true;
+    let path = data("box_continued_unknown.obj");
+    let report =
+        shape_terra::pipeline::recognize_file(&path, &params, &mut shape_terra::pipeline::Silent)
+            .unwrap();
+    assert!(
+        report.warnings[0].starts_with(&format!("{}: skipped 4 OBJ statements", path.display())),
+        "{:?}",
+        report.warnings
+    );
+    // The pipeline's own warning (skip_heat) follows the reader's.
+    assert_eq!(report.warnings.len(), 2, "{:?}", report.warnings);
+}
+
+/// Each triangle with its smallest corner first, sorted: the same surface, wound the same way,
+/// whatever corner each triangle starts from and in whatever order.
+fn canonical(triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut out: Vec<[u32; 3]> = triangles
+        .iter()
+        .map(|t| {
+            let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+            [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn ply_triangle_strips_give_the_box() {
+    let expected = the_box();
+    for name in ["box_tristrips.ply", "box_tristrips_le.ply"] {
+        let mesh = read_mesh(&data(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(mesh.positions, expected.positions, "{name}");
+        // Strips start each triangle elsewhere: same triangles, same winding.
+        assert_eq!(
+            canonical(&mesh.triangles),
+            canonical(&expected.triangles),
+            "{name}"
+        );
+        let v = validate(&mesh).unwrap();
+        assert_eq!((v.vertices, v.faces, v.components), (8, 12, 1), "{name}");
+        assert_eq!((v.boundary_edges, v.non_manifold_edges), (0, 0), "{name}");
+        assert!(
+            (mesh.signed_volume() - 2.5 * 0.5 * 3.0).abs() < 1e-12,
+            "{name}"
+        );
+    }
+}
+
+fn assert_near(p: [f64; 3], q: [f64; 3], tol: f64, what: &str) {
+    for c in 0..3 {
+        assert!((p[c] - q[c]).abs() <= tol, "{what}: {p:?} is not {q:?}");
+    }
+}
+
+#[test]
+fn nastran_local_systems_land_in_basic_coordinates() {
+    // One GRID in each kind of system (local_systems_point.dat), worked by hand:
+    // CORD2R 1: origin (1, 2, 3), z = basic z, x towards C - A = basic y, so y = -basic x.
+    // GRID 1 (1, 0, 0) in 1 is (1, 3, 3). CORD2C 2 is system 1 made cylindrical (its points
+    // are given in 1): GRID 2 (R 2, theta 90, z 5) is 1 + 2 y + 5 z = (1, 2, 3) + (-2, 0, 0) +
+    // (0, 0, 5) = (-1, 2, 8). CORD2S 3 is basic made spherical: GRID 3 (R 2, theta 90,
+    // phi 90) is (0, 2, 0). CORD1R 4 runs from GRID 1 towards GRID 2 (z) with GRID 3 in its
+    // xz plane: GRID 4 at its origin is GRID 1's point, GRID 5 at z = |G2 - G1| = sqrt(30)
+    // is GRID 2's.
+    let mesh = read_mesh(&data("local_systems_point.dat")).unwrap();
+    let expected = [
+        [1.0, 3.0, 3.0],
+        [-1.0, 2.0, 8.0],
+        [0.0, 2.0, 0.0],
+        [1.0, 3.0, 3.0],
+        [-1.0, 2.0, 8.0],
+    ];
+    assert_eq!(mesh.n_vertices(), 5);
+    for (k, (&p, q)) in mesh.positions.iter().zip(expected).enumerate() {
+        assert_near(p, q, 1e-12, &format!("GRID {}", k + 1));
+    }
+    assert_eq!(mesh.triangles, vec![[0, 1, 2], [2, 3, 4]]);
+    // The box with every GRID in a local system, nested three deep (a CORD2S defined in a
+    // CORD2C defined in a CORD2R; a CORD1C through GRIDs in those), cards in any order.
+    let mesh = read_mesh(&data("box_local_systems.bdf")).unwrap();
+    let expected = the_box();
+    assert_eq!(mesh.triangles, expected.triangles);
+    for (k, (&p, &q)) in mesh.positions.iter().zip(&expected.positions).enumerate() {
+        assert_near(p, q, 1e-9, &format!("vertex {k}"));
+    }
+    // The same box as written in basic coordinates: the systems are not a no-op.
+    let text = std::fs::read_to_string(data("box_local_systems.bdf")).unwrap();
+    assert!(
+        !text.contains("GRID,17,10,-1.25,1.0,3.0"),
+        "GRID 17 is written in system 10"
+    );
+}
+
+#[test]
+fn nastran_superelements_are_separate_parts() {
+    let path = data("box_superelements.dat");
+    let mesh = read_mesh(&path).unwrap();
+    let boxed = the_box();
+    let v = validate(&mesh).unwrap();
+    assert_eq!((v.vertices, v.faces, v.components), (16, 24, 2));
+    assert_eq!(&mesh.positions[..8], &boxed.positions[..]);
+    for (p, q) in mesh.positions[8..].iter().zip(&boxed.positions) {
+        assert_eq!(*p, [q[0] + 10.0, q[1], q[2]]);
+    }
+    assert_eq!(&mesh.triangles[..12], &boxed.triangles[..]);
+    for (t, u) in mesh.triangles[12..].iter().zip(&boxed.triangles) {
+        assert_eq!(*t, u.map(|i| i + 8));
+    }
+    assert_eq!(
+        warnings("box_superelements.dat"),
+        vec![
+            "read 1 superelement partition(s) (SUPER=1 at line 26) apart from the main bulk \
+             data: each has its own GRID ids and is its own part of the mesh"
+                .to_string()
+        ]
+    );
 }
 
 /// Our STL reader against stl_io on the same files: same triangles, corner by corner.
@@ -338,6 +515,10 @@ malformed! {
     ply_face_two_vertices: "ply_face_two_vertices.ply" => Line(20),
         "a face needs at least 3 vertices, this one has 2";
     ply_points_only: "ply_points_only.ply" => Whole, "no triangles in this PLY file (8 vertices)";
+    ply_misspelt_property: "ply_misspelt_property.ply" => Line(4),
+        "lacks property x, y or z (line 7, starting 'proprety', was skipped as no PLY keyword)";
+    ply_tristrips_bad_index: "ply_tristrips_bad_index.ply" => Line(19),
+        "vertex index -2 is out of range (the file declares 8 vertices); -1 restarts a strip";
     ply_float_indices: "ply_float_indices.ply" => Line(10), "face indices must be of an integer type";
 
     obj_index_zero: "obj_index_zero.obj" => Line(23), "vertex index 0 is invalid";
@@ -351,7 +532,12 @@ malformed! {
         "a face needs at least 3 vertices, this one has 2";
     obj_bad_corner: "obj_bad_corner.obj" => Line(23), "'x/2' does not start with a vertex index";
     obj_missing_coordinate: "obj_missing_coordinate.obj" => Line(8), "missing z coordinate";
-    obj_unknown_statement: "obj_unknown_statement.obj" => Line(17), "unknown OBJ statement 'vx'";
+    obj_continued_bad_corner: "obj_continued_bad_corner.obj" => Line(24),
+        "'x/2' does not start with a vertex index";
+    obj_vertex_without_keyword: "obj_vertex_without_keyword.obj" => Line(8),
+        "a statement starts with '1.25', a number: is its keyword ('v') missing?";
+    obj_utf16_unpaired_surrogate: "obj_utf16_unpaired_surrogate.obj" => Line(18),
+        "not valid UTF-16 text: unpaired surrogate 0xD800";
     obj_points_only: "obj_points_only.obj" => Whole, "no triangles in this OBJ file (3 vertices)";
 
     off_huge_counts: "off_huge_counts.off" => Line(2),
@@ -363,8 +549,12 @@ malformed! {
         "vertex index 8 is out of range";
     off_4d: "off_4d.off" => Line(1), "'4OFF'";
     off_binary: "off_binary.off" => Line(1), "binary OFF is not supported";
-    off_face_too_few: "off_face_too_few.off" => Line(12),
-        "the face declares 4 vertices but lists fewer";
+    off_face_too_few: "off_face_too_few.off" => Line(17),
+        "the file ends inside face 6 of 6: it declares 4 vertices and lists 2";
+    off_glued_bad_count: "off_glued_bad_count.off" => Line(1),
+        "vertex count must be a non-negative integer, got '8x'";
+    off_headerless_truncated: "off_headerless_truncated.off" => Line(12),
+        "the file ends after 3 of the 6 faces";
     off_nan: "off_nan.off" => Line(4), "y coordinate 'inf' is not finite";
 
     nastran_unknown_grid: "nastran_unknown_grid.dat" => Line(17),
@@ -375,7 +565,18 @@ malformed! {
         "GRID 2 coordinate X1 '1.25+' is not a finite Nastran real";
     nastran_duplicate_grid: "nastran_duplicate_grid.dat" => Line(8),
         "GRID 1001 is defined twice (first at line 7)";
-    nastran_nonzero_cp: "nastran_nonzero_cp.dat" => Line(9), "coordinate system CP=5";
+    nastran_nonzero_cp: "nastran_nonzero_cp.dat" => Line(9),
+        "GRID 2 is given in coordinate system CP=5, which no CORD2R/C/S or CORD1R/C/S card defines";
+    nastran_cord_cycle: "nastran_cord_cycle.dat" => Line(3),
+        "CORD2R 1 is defined through itself (systems 1 -> 2 -> 1)";
+    nastran_cord_collinear: "nastran_cord_collinear.dat" => Line(4),
+        "CORD2S 7: its points A, B and C (origin, z axis, xz plane) coincide or are collinear";
+    nastran_replication: "nastran_replication.bdf" => Line(6),
+        "replication ('=') of the GRID card at line 4 is not supported";
+    nastran_super_unknown_grid: "nastran_super_unknown_grid.dat" => Line(35),
+        "element refers to GRID 1001 which is not defined in superelement 1";
+    nastran_auxmodel: "nastran_auxmodel.dat" => Line(5),
+        "partition 'BEGIN AUXMODEL=1' is not read";
     nastran_non_utf8: "nastran_non_utf8.dat" => Line(11), "not valid UTF-8";
     nastran_orphan_continuation: "nastran_orphan_continuation.dat" => Line(2),
         "a continuation line without a card before it";
@@ -386,4 +587,72 @@ malformed! {
         "no triangles in this Nastran bulk data file (8 vertices)";
     nastran_free_bad_real: "nastran_free_bad_real.bdf" => Line(2),
         "X1 '1.0E' is not a finite Nastran real";
+}
+
+/// Every reader on every test file cut short, with bytes flipped, or lines spliced from the
+/// formats' new syntax (continuations, strips, systems, partitions, replication): an error or
+/// a mesh whose indices are in range, never a panic.
+#[test]
+fn mangled_inputs_fail_cleanly() {
+    let mut files = Vec::new();
+    for dir in [data(""), malformed_path("")] {
+        for e in std::fs::read_dir(dir).unwrap() {
+            files.push(std::fs::read(e.unwrap().path()).unwrap());
+        }
+    }
+    let splices: &[&[u8]] = &[
+        b"\\\n",
+        b"\n-1 ",
+        b"\nCORD2C,9,9,0.,0.,0.,0.,0.,1.\n",
+        b"\nGRID,77,9,1.,2.,3.\n",
+        b"\nBEGIN SUPER=3\n",
+        b"\n=(4)\n",
+        b",*1,",
+        b"\nOFF",
+        b"\xff\xfe",
+        b" 3 0 1 2",
+        b"\nelement tristrips 2\nproperty list int int vertex_indices\n",
+    ];
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n.max(1) as u64) as usize
+    };
+    let formats = [
+        Format::Stl,
+        Format::Ply,
+        Format::Obj,
+        Format::Off,
+        Format::Nastran,
+    ];
+    for bytes in &files {
+        for _ in 0..300 {
+            let mut b = bytes.clone();
+            match next(3) {
+                0 => b.truncate(next(b.len() + 1)),
+                1 => {
+                    for _ in 0..1 + next(4) {
+                        let at = next(b.len());
+                        if at < b.len() {
+                            b[at] = next(256) as u8;
+                        }
+                    }
+                }
+                _ => {
+                    let at = next(b.len() + 1);
+                    let s = splices[next(splices.len())];
+                    b.splice(at..at, s.iter().copied());
+                }
+            }
+            for format in formats {
+                if let Ok(m) = parse_as(&b, format) {
+                    let n = m.n_vertices() as u32;
+                    assert!(m.triangles.iter().flatten().all(|&i| i < n));
+                    assert!(m.positions.iter().flatten().all(|c| c.is_finite()));
+                }
+            }
+        }
+    }
 }
