@@ -58,9 +58,8 @@ step "cross-checks against OpenMesh and CGAL (cxx)" \
 header_drift() { scripts/gen_header.sh && git diff --exit-code -- include/shape_terra.h; }
 step "header drift" header_drift
 step "fixtures regenerate and match" scripts/fixtures/check.sh
-step "recognition floor (F1 on every variant)" \
-  python3 scripts/eval.py --min-f1 0.95 --variants uniform2,raw,noisy,scad \
-  --families block_top,nested,through,rotated,fillet,chamfer,draft
+step "recognition floor (F1 on every family and variant, scans included)" \
+  python3 scripts/eval.py --min-f1 0.95 --jobs 2
 step "Python: MeshLab reads our PLY, the fixture check" python3 -m pytest -q tests/python
 step "FreeCAD add-on" scripts/freecad_tests.sh
 

@@ -142,7 +142,7 @@ impl Patches {
         // 4. Planar faces inside curved patches: where a fillet or a soft chamfer joins a
         // face to its neighbours without a sharp edge, the three grow into one curved patch and
         // the face is lost as a host. The flat parts of such a patch become faces of their own.
-        let n_labels = split_flat_parts(
+        let (n_labels, grown_flat) = split_flat_parts(
             mesh,
             &halfedges,
             &normals,
@@ -154,18 +154,25 @@ impl Patches {
         let mut renumber = vec![u32::MAX; n_labels as usize];
         let mut of_triangle = vec![0u32; nf];
         let mut members: Vec<Vec<u32>> = Vec::new();
+        let mut flat_by_growth: Vec<bool> = Vec::new();
         for f in 0..nf {
             let l = label[f] as usize;
             if renumber[l] == u32::MAX {
                 renumber[l] = members.len() as u32;
                 members.push(Vec::new());
+                flat_by_growth.push(grown_flat.contains(&(l as u32)));
             }
             of_triangle[f] = renumber[l];
             members[renumber[l] as usize].push(f as u32);
         }
         let mut patches = Vec::with_capacity(members.len());
-        for tris in members {
+        for (tris, grown) in members.into_iter().zip(flat_by_growth) {
+            // A flat part grown out of a curved patch is planar by construction: its last
+            // triangles toward a fillet may tilt by the growth tolerance plus noise, which on
+            // the noisy flange (noise spread 4.4 degrees, growth 12) puts more than 2% of its
+            // area past the planar tolerance, and its hub and six counterbores were lost.
             let (planar, normal, area) = planarity(mesh, &normals, &tris, cos_planar);
+            let planar = planar || grown;
             let mut seen = std::collections::BTreeSet::new();
             for &f in &tris {
                 for &v in &mesh.triangles[f as usize] {
@@ -232,7 +239,7 @@ fn planarity(
 }
 
 /// Splits every non-planar patch of `label` into its flat parts and the curved rest; returns
-/// the new number of labels.
+/// the new number of labels and the labels of the flat parts.
 ///
 /// A flat part grows from a seed triangle whose normal is within a third of the planar
 /// tolerance of all its neighbours' (so no seed lies on a fillet or a cylinder, whose normals
@@ -251,9 +258,10 @@ fn split_flat_parts(
     label: &mut [u32],
     n_labels: u32,
     planar_tolerance_deg: f64,
-) -> u32 {
+) -> (u32, Vec<u32>) {
     let nf = mesh.n_faces();
     let cos_planar = planar_tolerance_deg.to_radians().cos();
+    let mut all_flat = Vec::new();
     let cos_seed = (planar_tolerance_deg / 3.0).to_radians().cos();
     let mut members: Vec<Vec<u32>> = vec![Vec::new(); n_labels as usize];
     for f in 0..nf {
@@ -373,6 +381,7 @@ fn split_flat_parts(
         if flat_labels.is_empty() {
             continue;
         }
+        all_flat.extend_from_slice(&flat_labels);
         // The curved rest, by connected pieces.
         let mut pieces: Vec<Vec<u32>> = Vec::new();
         for &f in tris {
@@ -447,7 +456,7 @@ fn split_flat_parts(
             label[f as usize] = part[f as usize];
         }
     }
-    next_label
+    (next_label, all_flat)
 }
 
 /// Face normals after `iterations` rounds of a bilateral filter: each becomes the

@@ -132,10 +132,10 @@ class TruthTest(unittest.TestCase):
 
     def test_truth_every_uniform2_mesh(self):
         """Every fixture of the uniform2 variant (the add-on's own 2 mm tessellation), through
-        the document layer: read as a Mesh feature, recognized, objects compared. The baseline
-        families (truth.BASELINE_FAMILIES: features on curved hosts, multi-feature parts) are
-        left out: the recognizer is not held to them yet (scripts/test.sh's recognition floor
-        leaves them out too); scripts/eval.py measures them."""
+        the document layer: read as a Mesh feature, recognized, objects compared (curved hosts
+        included). The families of truth.BASELINE_FAMILIES are left out: their features are all
+        found (scripts/test.sh's recognition floor holds them), but some of their profiles are
+        not yet right and this test compares profiles too; scripts/eval.py measures them."""
         tio = util.truth_io()
         truths = [t for t in tio.iter_truths(util.fixtures_dir(), variant="uniform2")
                   if t["family"] not in tio.BASELINE_FAMILIES]
