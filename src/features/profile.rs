@@ -172,58 +172,85 @@ fn turning(p: &[[f64; 2]]) -> Vec<f64> {
         .collect()
 }
 
-/// The corners of a polygon, as their total turns: a vertex turning by more than 40 degrees,
-/// or a run of consecutive vertices turning each by 10 to 40 degrees the same way that together
-/// turn more than 40 degrees within a span shorter than 15% of the perimeter.
+/// The corners of a polygon, as their total turns. A bend is a group of vertices turning by
+/// more than 10 degrees the same way, each within [`BEND_GAP`] of the perimeter of the previous
+/// one; it is a corner when it turns by more than 40 degrees in all (the small turns between
+/// its vertices included) within a span shorter than 15% of the perimeter.
+///
+/// Why gaps and not runs of consecutive vertices: on a scan a 90-degree corner rounded by the
+/// reconstruction (0.4 mm, 0.85 mm cells) turns over four to six vertices, 10 to 35 degrees
+/// each with a few degrees between them, and no run of consecutive vertices reached 40 (a
+/// rectangle read as a polygon of 2 to 6 sides). A hexagon's corners lie 17% of the perimeter
+/// apart, a coarse 8-segment circle's 12%, a 13-segment one's 8% (each of its turns, 28
+/// degrees, stays under the corner angle).
 fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
     let n = p.len();
     let seg = |i: usize| {
-        let a = p[i];
-        let b = p[(i + 1) % n];
+        let (a, b) = (p[i], p[(i + 1) % n]);
         ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
     };
     let perimeter: f64 = (0..n).map(seg).sum();
+    if n < 3 || perimeter <= 0.0 {
+        return Vec::new();
+    }
+    let mut at = vec![0.0; n];
+    for i in 1..n {
+        at[i] = at[i - 1] + seg(i - 1);
+    }
+    // Arc length from vertex a forward to vertex b.
+    let dist = |a: usize, b: usize| (at[b] - at[a]).rem_euclid(perimeter);
     let small = 10f64.to_radians();
     let corner = 40f64.to_radians();
-    // A turn above the corner angle is a corner on its own (a tessellation's polygon may be
-    // nothing but corners); runs of smaller turns (a rounded or finely sampled corner) are
-    // merged. Start after a straight or sharp vertex so no run wraps around the start.
-    let is_run = |t: f64| t.abs() > small && t.abs() <= corner;
-    let start = (0..n).find(|&i| !is_run(turns[i])).unwrap_or(0);
+    let gap = BEND_GAP * perimeter;
+    let sig: Vec<usize> = (0..n).filter(|&i| turns[i].abs() > small).collect();
+    let m = sig.len();
+    if m == 0 {
+        return Vec::new();
+    }
+    // Start at a vertex that begins a bend (its predecessor far or turning the other way), so
+    // no bend wraps around the start; none means every vertex bends with its neighbours.
+    let begins = |k: usize| {
+        let (prev, cur) = (sig[(k + m - 1) % m], sig[k]);
+        m == 1 || dist(prev, cur) >= gap || turns[prev].signum() != turns[cur].signum()
+    };
+    let Some(start) = (0..m).find(|&k| begins(k)) else {
+        return Vec::new();
+    };
     let mut out = Vec::new();
-    let mut i = 0;
-    while i < n {
-        let k = (start + i) % n;
-        if turns[k].abs() > corner {
-            out.push(turns[k]);
-            i += 1;
-            continue;
-        }
-        if !is_run(turns[k]) {
-            i += 1;
-            continue;
-        }
-        let sign = turns[k].signum();
-        let (mut total, mut span) = (0.0, 0.0);
-        let mut j = i;
-        while j < n {
-            let kk = (start + j) % n;
-            if !is_run(turns[kk]) || turns[kk].signum() != sign {
+    let mut k = 0;
+    while k < m {
+        let first = sig[(start + k) % m];
+        let sign = turns[first].signum();
+        let mut last = first;
+        let mut j = k + 1;
+        while j < m {
+            let cur = sig[(start + j) % m];
+            if turns[cur].signum() != sign || dist(last, cur) >= gap {
                 break;
             }
-            total += turns[kk];
-            if j > i {
-                span += seg((start + j - 1) % n);
-            }
+            last = cur;
             j += 1;
+        }
+        let span = dist(first, last);
+        let mut total = 0.0;
+        let mut i = first;
+        loop {
+            total += turns[i];
+            if i == last {
+                break;
+            }
+            i = (i + 1) % n;
         }
         if total.abs() > corner && span < 0.15 * perimeter {
             out.push(total);
         }
-        i = j.max(i + 1);
+        k = j;
     }
     out
 }
+
+/// Vertices of one bend lie closer than this fraction of the perimeter (see [`corners`]).
+const BEND_GAP: f64 = 0.04;
 
 /// The polygon without the vertices that end a segment shorter than a quarter of the median
 /// segment: on a noisy scan such a segment's direction is mostly noise, and its turn would read

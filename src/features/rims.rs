@@ -276,6 +276,9 @@ pub fn find(
                 outline = w.mid.outline.iter().map(|&q| lift(q, n, d)).collect();
             }
         }
+        if let Some(circle) = wall_circle(mesh, patches, &region.triangles, n, &profile) {
+            profile = circle;
+        }
         found.push(RimFeature {
             kind,
             through: through_host.is_some(),
@@ -325,6 +328,67 @@ fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
     for (f, p) in found.iter_mut().zip(parents) {
         f.parent = p;
     }
+}
+
+/// The feature's profile as the circle of its wall, when the polygon read from its rim or
+/// section is not a circle but its walls are one cylinder along `direction`: a hole of r 2.5
+/// on a 2 mm mesh has 8 rim vertices, the polygon of an octagon (45-degree turns), while its
+/// wall is one face that a cylinder fits (an octagonal prism's walls are 8 planar faces
+/// between sharp edges). Walls: the region's triangles whose normal is within 60 degrees of
+/// orthogonal to the direction; the cylinder faces (axis within 3 degrees of the direction,
+/// radii within 2% of the largest) must cover 80% of their area.
+pub(super) fn wall_circle(
+    mesh: &Mesh,
+    patches: &Patches,
+    triangles: &[u32],
+    direction: [f64; 3],
+    profile: &Profile,
+) -> Option<Profile> {
+    // (A slot's walls are two planes and two half cylinders: 23% cylinder on a 6 x 22 slot.)
+    if profile.shape == "circle" {
+        return None;
+    }
+    let walls: f64 = triangles
+        .iter()
+        .filter(|&&f| dot(patches.normals[f as usize], direction).abs() < 0.5)
+        .map(|&f| mesh.face_area(f as usize))
+        .sum();
+    let mut cylinders: BTreeMap<u32, f64> = BTreeMap::new();
+    for &f in triangles {
+        let p = patches.of_triangle[f as usize];
+        if let Some(Surface::Cylinder { axis, .. }) = patches.patches[p as usize].surface {
+            if dot(axis, direction).abs() > 3f64.to_radians().cos() {
+                *cylinders.entry(p).or_insert(0.0) += mesh.face_area(f as usize);
+            }
+        }
+    }
+    let (&big, _) = cylinders.iter().max_by(|a, b| a.1.total_cmp(b.1))?;
+    let Some(Surface::Cylinder { point, radius, .. }) = patches.patches[big as usize].surface
+    else {
+        return None;
+    };
+    let same: f64 = cylinders
+        .iter()
+        .filter(|&(&p, _)| {
+            patches.patches[p as usize]
+                .surface
+                .and_then(|s| s.radius())
+                .is_some_and(|r| (r - radius).abs() <= 0.02 * radius)
+        })
+        .map(|(_, a)| a)
+        .sum();
+    if walls <= 0.0 || same < 0.8 * walls {
+        return None;
+    }
+    let (u, v) = plane_basis(direction);
+    let mut dimensions = BTreeMap::new();
+    dimensions.insert("radius".to_string(), radius);
+    Some(Profile {
+        shape: "circle",
+        area: std::f64::consts::PI * radius * radius,
+        dimensions,
+        centroid: [dot(point, u), dot(point, v)],
+    })
 }
 
 /// A draft below this many degrees (or below what the sections resolve, see
