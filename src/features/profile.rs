@@ -442,6 +442,41 @@ mod tests {
         assert!((pr.area - 360.0).abs() < 1e-9);
     }
 
+    /// A 26 x 16 rectangle whose corners a scan's reconstruction rounded (radius 0.4, each
+    /// corner's arc sampled at 5 points with a wobble of 0.02), sides sampled every 0.85: a
+    /// rectangle of those sides, not a polygon.
+    #[test]
+    fn a_rectangle_with_rounded_wobbly_corners_is_a_rectangle() {
+        let (w, h, r) = (26.0, 16.0, 0.4);
+        let centres = [[w - r, r], [w - r, h - r], [r, h - r], [r, r]];
+        let mut p: Vec<[f64; 2]> = Vec::new();
+        for (k, c) in centres.iter().enumerate() {
+            let a0 = -PI / 2.0 + k as f64 * PI / 2.0;
+            for j in 0..5 {
+                let a = a0 + (j as f64 / 4.0) * PI / 2.0;
+                let wobble = if j % 2 == 0 { 0.02 } else { -0.02 };
+                p.push([c[0] + (r + wobble) * a.cos(), c[1] + (r + wobble) * a.sin()]);
+            }
+            // The straight side to the next corner.
+            let next = centres[(k + 1) % 4];
+            let a1 = a0 + PI / 2.0;
+            let (s, e) = (
+                [c[0] + r * a1.cos(), c[1] + r * a1.sin()],
+                [next[0] + r * a1.cos(), next[1] + r * a1.sin()],
+            );
+            let len = ((e[0] - s[0]).powi(2) + (e[1] - s[1]).powi(2)).sqrt();
+            let m = (len / 0.85).ceil() as usize;
+            for i in 1..m {
+                let t = i as f64 / m as f64;
+                p.push([s[0] + t * (e[0] - s[0]), s[1] + t * (e[1] - s[1])]);
+            }
+        }
+        let pr = classify(&p);
+        assert_eq!(pr.shape, "rectangle", "{:?}", pr.dimensions);
+        assert!((pr.dimensions["length"] - w).abs() < 0.05);
+        assert!((pr.dimensions["width"] - h).abs() < 0.05);
+    }
+
     #[test]
     fn polygons_given_by_their_corners_only() {
         let rect = rotate(
