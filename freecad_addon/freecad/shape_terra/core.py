@@ -26,6 +26,13 @@ PREF_PATH = "User parameter:BaseApp/Preferences/Mod/ShapeTerra"
 #: Default maximum edge length of the tessellation of solids, in mm.
 DEFAULT_MAX_LENGTH = 2.0
 
+#: The length unit of FreeCAD documents, the unit the report must be in.
+DOCUMENT_UNITS = "mm"
+
+#: A CAD face belongs to a feature when at least this fraction of its tessellated area lies
+#: in triangles whose three corners are all feature vertices (see :func:`source_face_indices`).
+SOURCE_FACE_FRACTION = 0.5
+
 #: Colour of mesh triangles that belong to no feature.
 LEFTOVER_COLOR = (0.78, 0.78, 0.78)
 
@@ -294,12 +301,16 @@ class Job:
 def make_params(region=None, library=None, **params):
     """binding.Params from keyword arguments, rejecting names the library does not have (its
     own list, ``st_params_json``) with a clear message."""
-    known = (library or load_library()).param_names()
+    lib = library or load_library()
+    known = lib.param_names()
     unknown = sorted(set(params) - set(known))
     if unknown:
         raise TypeError(
             "unknown Shape Terra parameter(s) %s; known: %s" % (", ".join(unknown), ", ".join(known))
         )
+    if "units" in known and params.get("units") is None:
+        # FreeCAD documents are in mm; say so when the library takes a unit (it reports mm)
+        params["units"] = DOCUMENT_UNITS
     return binding.Params(region=region, **params)
 
 
@@ -327,6 +338,56 @@ def facet_colors(data, report):
                 pick = cand if pick is None else min(pick, cand)
         colors.append(feature_color(pick) if pick is not None else LEFTOVER_COLOR)
     return colors
+
+
+def feature_facets(data, vertices):
+    """Indices of the triangles of ``data`` whose three corners are all in ``vertices``: the
+    feature's own facets (a host triangle that only touches the rim is not one)."""
+    vs = set(vertices)
+    return [i for i, (a, b, c) in enumerate(data.triangles) if a in vs and b in vs and c in vs]
+
+
+def _facet_areas(data):
+    areas = getattr(data, "_facet_areas", None)
+    if areas is None:
+        areas = []
+        P = data.points
+        for a, b, c in data.triangles:
+            (ax, ay, az), (bx, by, bz), (cx, cy, cz) = P[a], P[b], P[c]
+            ux, uy, uz = bx - ax, by - ay, bz - az
+            vx, vy, vz = cx - ax, cy - ay, cz - az
+            nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+            areas.append(0.5 * (nx * nx + ny * ny + nz * nz) ** 0.5)
+        data._facet_areas = areas
+    return areas
+
+
+def source_face_indices(data, vertices, facets=None):
+    """Zero-based indices of the CAD faces a feature covers, for a tessellated solid.
+
+    The tessellation is made face by face, so every triangle knows its face
+    (``data.facet_faces``) and a mesh vertex lies on exactly the faces whose triangles use it.
+    A face is the feature's when at least SOURCE_FACE_FRACTION of its area lies in the
+    feature's own facets (all three corners feature vertices): a wall or a floor is covered
+    whole, the host face only along the rim (its triangles there have a corner off the
+    feature). Returns [] for a mesh (no CAD faces).
+    """
+    if data.facet_faces is None:
+        return []
+    areas = _facet_areas(data)
+    total = {}
+    for t, f in enumerate(data.facet_faces):
+        total[f] = total.get(f, 0.0) + areas[t]
+    inside = {}
+    for t in feature_facets(data, vertices) if facets is None else facets:
+        f = data.facet_faces[t]
+        inside[f] = inside.get(f, 0.0) + areas[t]
+    return sorted(f for f, a in inside.items() if total[f] > 0 and a >= SOURCE_FACE_FRACTION * total[f])
+
+
+def face_name(index):
+    """FreeCAD's name of the zero-based face ``index`` ("Face1" for 0)."""
+    return "Face%d" % (index + 1)
 
 
 def arrow_color(index):
@@ -394,6 +455,103 @@ TABLE_COLUMNS = (
     ("Blends", lambda i, f: "; ".join("%s %s %.4g" % (b["edge"], b["kind"], b["size"]) for b in f.get("blends") or [])),
     ("Parent", lambda i, f: f["parent"] if f.get("parent") is not None else ""),
 )
+
+
+def _fmt(v):
+    return "%.9g" % v if isinstance(v, float) else str(v)
+
+
+def dimensions_text(f):
+    """A feature's profile measures as text: "radius=8", "length=24, width=14, angle_deg=0"."""
+    return ", ".join("%s=%.4g" % kv for kv in sorted(f.get("cross_section", {}).get("dimensions", {}).items()))
+
+
+def blends_text(f):
+    """A feature's blends as text: "base fillet 1.5; top chamfer 1"."""
+    return "; ".join("%s %s %.4g" % (b["edge"], b["kind"], b["size"]) for b in f.get("blends") or [])
+
+
+#: Columns of the task panel's results table: header, value of a feature (numbers sort as
+#: numbers), in the order of report-v1.
+RESULT_COLUMNS = (
+    ("Id", lambda f: int(f.get("id", 0))),
+    ("Kind", lambda f: f.get("kind", "")),
+    ("Through", lambda f: "yes" if f.get("through") else "no"),
+    ("Direction", lambda f: "(%.3f, %.3f, %.3f)" % tuple(float(c) + 0.0 for c in f["direction"])),
+    ("Height / depth", lambda f: float(f.get("height", 0.0))),
+    ("Profile", lambda f: f.get("cross_section", {}).get("shape", "")),
+    ("Dimensions", dimensions_text),
+    ("Blends", blends_text),
+    ("Draft (deg)", lambda f: float(f["draft_deg"]) if f.get("draft_deg") is not None else ""),
+    ("Host", lambda f: (f.get("host") or {}).get("shape", "")),
+    ("Confidence", lambda f: float(f.get("confidence", 0.0))),
+)
+
+#: Columns of the CSV export: header, value of (feature, its object or None).
+CSV_COLUMNS = (
+    ("id", lambda f, o: f.get("id", "")),
+    ("kind", lambda f, o: f.get("kind", "")),
+    ("through", lambda f, o: "true" if f.get("through") else "false"),
+    ("direction_x", lambda f, o: f["direction"][0]),
+    ("direction_y", lambda f, o: f["direction"][1]),
+    ("direction_z", lambda f, o: f["direction"][2]),
+    ("height", lambda f, o: f.get("height", "")),
+    ("base_x", lambda f, o: f.get("base_point", ("", "", ""))[0]),
+    ("base_y", lambda f, o: f.get("base_point", ("", "", ""))[1]),
+    ("base_z", lambda f, o: f.get("base_point", ("", "", ""))[2]),
+    ("profile", lambda f, o: f.get("cross_section", {}).get("shape", "")),
+    ("area", lambda f, o: f.get("cross_section", {}).get("area", "")),
+    ("dimensions", lambda f, o: dimensions_text(f)),
+    ("blends", lambda f, o: blends_text(f)),
+    ("draft_deg", lambda f, o: f["draft_deg"] if f.get("draft_deg") is not None else ""),
+    ("host", lambda f, o: (f.get("host") or {}).get("shape", "")),
+    ("parent", lambda f, o: f["parent"] if f.get("parent") is not None else ""),
+    ("confidence", lambda f, o: f.get("confidence", "")),
+    ("vertex_count", lambda f, o: len(f.get("vertices", []))),
+    ("source_faces", lambda f, o: " ".join(source_face_names(o)) if o is not None else ""),
+)
+
+
+def report_of(group):
+    """The report-v1 document of a result group (the library's own JSON, as stored)."""
+    return json.loads(group.ReportJson)
+
+
+def feature_objects(group):
+    """The feature objects of a result group, by report id."""
+    return {o.FeatureId: o for o in group.Group if hasattr(o, "FeatureId") and hasattr(o, "Kind")}
+
+
+def source_face_names(obj):
+    """The face names in a feature object's SourceFaces ([] for a mesh's feature)."""
+    out = []
+    for _, subs in getattr(obj, "SourceFaces", None) or []:
+        out.extend(subs if isinstance(subs, (list, tuple)) else [subs])
+    return out
+
+
+def export_json(group, path):
+    """Writes the group's report, the library's own report-v1 JSON, to ``path``."""
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(group.ReportJson)
+        fh.write("\n")
+
+
+def export_csv(group, path, ids=None):
+    """Writes one CSV row per feature (CSV_COLUMNS) to ``path``; ``ids``: only these features
+    (the panel's filter), in this order."""
+    import csv
+
+    report = report_of(group)
+    objs = feature_objects(group)
+    feats = {f["id"]: f for f in report.get("features", [])}
+    order = list(ids) if ids is not None else [f["id"] for f in report.get("features", [])]
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow([h for h, _ in CSV_COLUMNS])
+        for i in order:
+            f = feats[i]
+            w.writerow([_fmt(get(f, objs.get(i))) for _, get in CSV_COLUMNS])
 
 
 def _column(n):
@@ -494,6 +652,15 @@ def build_results(doc, source, data, report, max_length=None, region=None):
                 o, "App::PropertyInteger", "Parent", g, "Id of the feature this one lies in or on (-1: none)",
                 int(f["parent"]) if f.get("parent") is not None else -1,
             )
+            facets = feature_facets(data, f.get("vertices", []))
+            _add(o, "App::PropertyIntegerList", "Facets", g, "The analysed mesh's facets of the feature (all corners on it)", facets)
+            if data.facet_faces is not None:
+                names = [face_name(k) for k in source_face_indices(data, f.get("vertices", []), facets)]
+                o.addProperty(
+                    "App::PropertyLinkSubList", "SourceFaces", g,
+                    "The analysed solid's faces that the feature covers",
+                )
+                o.SourceFaces = [(source, names)] if names else []
             group.addObject(o)
             feature_objs.append(o)
 
@@ -515,6 +682,27 @@ def build_results(doc, source, data, report, max_length=None, region=None):
     if App.GuiUp:
         style_results(group)
     return group
+
+
+def select_feature(group, feature_obj):
+    """GUI: selects a feature as the results table does: its object (the tree follows), the
+    solid's faces in SourceFaces, and the feature's facets on the analysed mesh (the coloured
+    mesh is what the 3D view shows; the solid is hidden under it)."""
+    import FreeCADGui as Gui
+
+    Gui.Selection.clearSelection()
+    mesh = getattr(group, "AnalysedMesh", None)
+    if mesh is not None and mesh.ViewObject is not None:
+        mesh.ViewObject.clearSelection()
+    if feature_obj is None:
+        return
+    Gui.Selection.addSelection(feature_obj)
+    for src, subs in getattr(feature_obj, "SourceFaces", None) or []:
+        subs = list(subs) if isinstance(subs, (list, tuple)) else [subs]
+        if subs:
+            Gui.Selection.addSelection(src, subs)
+    if mesh is not None and mesh.ViewObject is not None and len(feature_obj.Facets):
+        mesh.ViewObject.addSelection(list(feature_obj.Facets))
 
 
 def style_results(group):

@@ -237,6 +237,123 @@ class CoreTest(unittest.TestCase):
             if saved_env is not None:
                 os.environ[binding.ENV_VAR] = saved_env
 
+    # -- parameters from the library ---------------------------------------------
+
+    def test_every_library_parameter_is_a_keyword_of_recognize(self):
+        """The names recognize() takes are the library's own list: each one, given its default,
+        is accepted; eigen_tol (refused while the list was kept by hand) reaches the report."""
+        lib = core.load_library()
+        defaults = lib.defaults()
+        for name in ("eigen_tol", "similarity_levels", "intrinsic_delaunay", "planar_tolerance_deg"):
+            self.assertIn(name, defaults)
+        for name, value in defaults.items():
+            p = core.make_params(**{name: value})
+            if value is not None:  # None means "the library's default" (edge_length: auto)
+                self.assertEqual(p.values[name], value)
+        mesh = util.add_mesh(self.doc, util.fixture("block_top/boss_circle.raw.ply"))
+        group = core.recognize(mesh, eigen_tol=1e-4, similarity_levels=[0.8, 0.9], skip_heat=True)
+        report = json.loads(group.ReportJson)
+        self.assertEqual(report["params"]["eigen_tol"], 1e-4)
+        self.assertEqual(report["params"]["similarity_levels"], [0.8, 0.9])
+        # the library has no unit parameter: it reports mm, the unit of FreeCAD documents
+        self.assertEqual(report["input"]["units"], core.DOCUMENT_UNITS)
+        self.assertEqual("units" in p.values, "units" in defaults)
+
+    # -- faces of the solid ------------------------------------------------------
+
+    def faces_where(self, shape, pred):
+        return {"Face%d" % (i + 1) for i, f in enumerate(shape.Faces) if pred(f)}
+
+    def test_source_faces_of_a_boss_are_its_wall_and_top(self):
+        """On a FreeCAD-built solid (the boss_circle fixture's part), the boss's SourceFaces are
+        exactly the cylinder of radius 8 and the plane at its top (z 30, normal +z), by
+        geometry; the block's top face, which hosts it, is not one."""
+        part = util.add_part(self.doc, util.boss_circle_solid(), "Boss")
+        group = core.recognize(part, max_length=2.0, skip_heat=True)
+        feats = [o for o in group.Group if hasattr(o, "Kind")]
+        self.assertEqual([o.Kind for o in feats], ["protrusion"])
+        boss = feats[0]
+        shape = part.Shape
+        want = self.faces_where(
+            shape, lambda f: f.Surface.__class__.__name__ == "Cylinder" and abs(f.Surface.Radius - 8.0) < 1e-6
+        ) | self.faces_where(
+            shape, lambda f: f.Surface.__class__.__name__ == "Plane"
+            and abs(f.BoundBox.ZMin - 30.0) < 1e-6 and abs(f.BoundBox.ZMax - 30.0) < 1e-6
+            and f.normalAt(0, 0).z > 0.999
+        )
+        self.assertEqual(len(want), 2)
+        self.assertEqual(len(boss.SourceFaces), 1)
+        linked, subs = boss.SourceFaces[0]
+        self.assertIs(linked, part)
+        self.assertEqual(set(subs), want)
+        self.assertEqual(core.source_face_names(boss), sorted(want, key=lambda n: int(n[4:])))
+        # every facet of the feature is on one of these faces, and the facets are the
+        # triangles whose corners are all feature vertices
+        data = core.tessellate(shape, 2.0)
+        vs = set(boss.Vertices)
+        self.assertEqual(list(boss.Facets), [i for i, t in enumerate(data.triangles) if set(t) <= vs])
+        self.assertEqual({"Face%d" % (data.facet_faces[i] + 1) for i in boss.Facets}, want)
+
+    def test_source_faces_of_a_pocket_are_its_walls_and_floor(self):
+        part = util.add_part(self.doc, util.pocket_rect_solid(), "Pocket")
+        group = core.recognize(part, max_length=2.0, skip_heat=True)
+        feats = [o for o in group.Group if hasattr(o, "Kind")]
+        self.assertEqual([o.Kind for o in feats], ["pocket"])
+        shape = part.Shape
+        inside = lambda f: (f.BoundBox.XMin >= 18 - 1e-6 and f.BoundBox.XMax <= 42 + 1e-6
+                            and f.BoundBox.YMin >= 13 - 1e-6 and f.BoundBox.YMax <= 27 + 1e-6)
+        walls = self.faces_where(shape, lambda f: inside(f) and abs(f.normalAt(0, 0).z) < 1e-6)
+        floor = self.faces_where(shape, lambda f: inside(f) and abs(f.BoundBox.ZMax - 12.0) < 1e-6
+                                 and abs(f.BoundBox.ZMin - 12.0) < 1e-6)
+        self.assertEqual((len(walls), len(floor)), (4, 1))
+        self.assertEqual(set(core.source_face_names(feats[0])), walls | floor)
+
+    def test_a_mesh_feature_has_facets_but_no_source_faces(self):
+        mesh = util.add_mesh(self.doc, util.fixture("block_top/boss_circle.raw.ply"))
+        group = core.recognize(mesh, skip_heat=True)
+        o = [o for o in group.Group if hasattr(o, "Kind")][0]
+        self.assertFalse(hasattr(o, "SourceFaces"))
+        self.assertEqual(core.source_face_names(o), [])
+        tris = mesh.Mesh.Topology[1]
+        vs = set(o.Vertices)
+        self.assertEqual(list(o.Facets), [i for i, t in enumerate(tris) if set(t) <= vs])
+        self.assertGreater(len(o.Facets), 0)
+
+    # -- export --------------------------------------------------------------------
+
+    def test_export_json_is_the_librarys_report_and_csv_one_row_per_feature(self):
+        import csv
+        import os
+        import tempfile
+
+        mesh = util.add_mesh(self.doc, util.fixture("combo/two_pockets_boss.uniform2.ply"))
+        group = core.recognize(mesh, skip_heat=True)
+        report = json.loads(group.ReportJson)
+        self.assertGreaterEqual(len(report["features"]), 2)
+        d = tempfile.mkdtemp()
+        jp, cp = os.path.join(d, "r.json"), os.path.join(d, "r.csv")
+        core.export_json(group, jp)
+        with open(jp) as fh:
+            self.assertEqual(json.load(fh), report)
+        core.export_csv(group, cp)
+        with open(cp, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        self.assertEqual(len(rows), len(report["features"]))
+        for row, f in zip(rows, report["features"]):
+            self.assertEqual(int(row["id"]), f["id"])
+            self.assertEqual(row["kind"], f["kind"])
+            self.assertAlmostEqual(float(row["height"]), f["height"], places=6)
+            self.assertAlmostEqual(float(row["direction_z"]), f["direction"][2], places=6)
+            self.assertEqual(row["profile"], f["cross_section"]["shape"])
+            self.assertEqual(int(row["vertex_count"]), len(f["vertices"]))
+            for k, v in f["cross_section"]["dimensions"].items():
+                self.assertIn("%s=%.4g" % (k, v), row["dimensions"])
+        # a filtered, reordered export: the rows asked for, in that order
+        ids = [f["id"] for f in report["features"]][::-1][:1]
+        core.export_csv(group, cp, ids)
+        with open(cp, newline="") as fh:
+            self.assertEqual([int(r["id"]) for r in csv.DictReader(fh)], ids)
+
     # -- errors --------------------------------------------------------------------
 
     def assert_unchanged_after(self, exc, regex, fn):
