@@ -8,6 +8,7 @@
 # Suites:
 #   1. pytest of the ctypes binding (Debian's /usr/bin/python3, no FreeCAD)
 #   2. freecadcmd -t freecad.shape_terra.tests.test_core   (plumbing)
+#   2b. freecadcmd -t freecad.shape_terra.tests.test_cam    (Path drilling from the holes)
 #   3. freecadcmd -t freecad.shape_terra.tests.test_truth  (fixture truth; --truth-report-only
 #      prints the TRUTH lines without failing the run)
 #   4. the GUI test under Xvfb (real FreeCAD window, screenshot in $OUT)
@@ -72,6 +73,9 @@ run_suite binding 1 env SHAPE_TERRA_LIB="$LIB" $PY -m pytest -q -s -p no:cachepr
 
 echo "== headless core (freecadcmd -t)"
 run_suite core 1 env HOME="$TMPHOME" SHAPE_TERRA_LIB="$LIB" freecadcmd -t freecad.shape_terra.tests.test_core
+
+echo "== CAM hand-off (freecadcmd -t)"
+run_suite cam 1 env HOME="$TMPHOME" SHAPE_TERRA_LIB="$LIB" freecadcmd -t freecad.shape_terra.tests.test_cam
 
 if [ $TRUTH = 1 ]; then
   echo "== fixture truth (freecadcmd -t)"

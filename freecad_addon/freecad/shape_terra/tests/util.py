@@ -67,6 +67,26 @@ def pocket_rect_solid():
     return block.cut(tool).removeSplitter()
 
 
+#: The round holes of holes_boss_solid: (x, y, radius, depth or None for through), on the
+#: block's top face at z 20.
+HOLES = ((12.0, 20.0, 4.0, 8.0), (48.0, 20.0, 3.0, None))
+
+
+def holes_boss_solid():
+    """A 60 x 40 x 20 block with, on its top face, a blind hole (radius 4, depth 8), a through
+    hole (radius 3) and a radius-6 boss of height 8 between them (HOLES gives the holes)."""
+    import Part
+
+    s = Part.makeBox(60.0, 40.0, 20.0)
+    s = s.fuse(Part.makeCylinder(6.0, 9.0, App.Vector(30.0, 20.0, 19.0)))
+    for x, y, r, depth in HOLES:
+        if depth is None:
+            s = s.cut(Part.makeCylinder(r, 22.0, App.Vector(x, y, -1.0)))
+        else:
+            s = s.cut(Part.makeCylinder(r, depth + 1.0, App.Vector(x, y, 20.0 - depth)))
+    return s.removeSplitter()
+
+
 def add_part(doc, shape, name="Part"):
     """A Part::Feature holding ``shape``."""
     o = doc.addObject("Part::Feature", name)
