@@ -1,4 +1,4 @@
-"""GUI commands of the workbench: ShapeTerra_Recognize and ShapeTerra_SetLibrary."""
+"""GUI commands of the workbench: ShapeTerra_Recognize, ShapeTerra_Drill and ShapeTerra_SetLibrary."""
 
 import os
 
@@ -55,6 +55,67 @@ class RecognizeCommand:
         Gui.Control.showDialog(last_panel)
 
 
+def selected_result_group():
+    """The result group of the selection: a selected group, or the group holding a selected
+    feature object; else None."""
+    for sel in Gui.Selection.getSelectionEx():
+        o = sel.Object
+        if hasattr(o, "ReportJson") and hasattr(o, "Source"):
+            return o
+        for parent in o.InList:
+            if hasattr(parent, "ReportJson") and hasattr(parent, "Source"):
+                return parent
+    return None
+
+
+def selected_job():
+    """A Path job in the selection, else None."""
+    from . import cam
+
+    for sel in Gui.Selection.getSelectionEx():
+        if sel.Object in cam.jobs_of(sel.Object.Document):
+            return sel.Object
+    return None
+
+
+class DrillCommand:
+    """Makes Path drilling operations from the round holes of a solid's results."""
+
+    def GetResources(self):
+        return {
+            "Pixmap": os.path.join(ICON_DIR, "ShapeTerra_Recognize.svg"),
+            "MenuText": "Drill the round holes (Path)",
+            "ToolTip": "Make Path drilling operations from the recognized round holes of the selected "
+            "results (select a Path job too to add them to it; else the solid's job, or a new one)",
+        }
+
+    def IsActive(self):
+        g = selected_result_group()
+        return g is not None and core.solid_shape_of(g.Source) is not None
+
+    def Activated(self):
+        from PySide import QtGui
+
+        from . import cam
+
+        group = selected_result_group()
+        if group is None:
+            return
+        job = selected_job()
+        if job is None:
+            mine = [j for j in cam.jobs_of(group.Document) if j.Proxy.resourceClone(j, group.Source) is not None]
+            job = mine[0] if mine else None
+        try:
+            job, ops, skipped = cam.make_drilling(group, job)
+        except Exception as e:  # a message, never a crash
+            QtGui.QMessageBox.warning(Gui.getMainWindow(), "Shape Terra", str(e))
+            return
+        msg = "%d drilling operation(s) in %s" % (len(ops), job.Label)
+        if skipped:
+            msg += "; not drilled: " + "; ".join("feature %d (%s)" % (o.FeatureId, r) for o, r in skipped)
+        App.Console.PrintMessage("Shape Terra: %s\n" % msg)
+
+
 class SetLibraryCommand:
     """Chooses the libshape_terra shared library and stores it in the preferences."""
 
@@ -86,8 +147,8 @@ class SetLibraryCommand:
                 App.Console.PrintError("Shape Terra: %s\n" % e)
 
 
-TOOLBAR = ("ShapeTerra_Recognize",)
-MENU = ("ShapeTerra_Recognize", "ShapeTerra_SetLibrary")
+TOOLBAR = ("ShapeTerra_Recognize", "ShapeTerra_Drill")
+MENU = ("ShapeTerra_Recognize", "ShapeTerra_Drill", "ShapeTerra_SetLibrary")
 _registered = False
 
 
@@ -96,5 +157,6 @@ def register():
     global _registered
     if not _registered:
         Gui.addCommand("ShapeTerra_Recognize", RecognizeCommand())
+        Gui.addCommand("ShapeTerra_Drill", DrillCommand())
         Gui.addCommand("ShapeTerra_SetLibrary", SetLibraryCommand())
         _registered = True

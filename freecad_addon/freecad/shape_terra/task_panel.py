@@ -1,4 +1,4 @@
-"""The task panel of ShapeTerra_Recognize: parameters, progress, cancel.
+"""The task panel of ShapeTerra_Recognize: parameters, progress, cancel, the results table.
 
 The GUI never waits on the work: a solid is tessellated one face per timer tick, the library
 runs in a worker thread (ctypes releases the GIL), and a QTimer polls its progress every
@@ -31,8 +31,10 @@ class RecognizePanel:
         self.data = None
         self.result_group = None
         self.last_error = None
+        self.error_box = None
         self.cancel_requested_at = None
         self.stopped_after = None  # seconds from cancel request to stop, for tests
+        self.longest_tick = (0.0, "")  # (seconds, state) of the longest timer tick, for tests
         self._gen = None
         self._timer = QtCore.QTimer()
         self._timer.timeout.connect(self._tick)
@@ -51,51 +53,40 @@ class RecognizePanel:
         info.setWordWrap(True)
         lay.addWidget(info)
 
-        box = QtGui.QGroupBox("Parameters")
+        box = QtGui.QGroupBox("Mesh")
         form = QtGui.QFormLayout(box)
-        d = core.load_library().defaults()
-
-        def dspin(lo, hi, step, decimals, value, suffix=""):
-            s = QtGui.QDoubleSpinBox()
-            s.setRange(lo, hi)
-            s.setSingleStep(step)
-            s.setDecimals(decimals)
-            s.setValue(value)
-            if suffix:
-                s.setSuffix(suffix)
-            return s
-
-        self.max_length = dspin(0.01, 1000.0, 0.5, 3, core.DEFAULT_MAX_LENGTH, " mm")
+        self.max_length = QtGui.QDoubleSpinBox()
+        self.max_length.setRange(0.01, 1000.0)
+        self.max_length.setSingleStep(0.5)
+        self.max_length.setDecimals(3)
+        self.max_length.setValue(core.DEFAULT_MAX_LENGTH)
+        self.max_length.setSuffix(" mm")
         self.max_length.setToolTip("Maximum edge length of the tessellation of a solid (MeshPart Mefisto)")
         self.max_length.setEnabled(what == "solid")
-        self.eigenpairs = QtGui.QSpinBox()
-        self.eigenpairs.setRange(1, 100000)
-        self.eigenpairs.setValue(d["eigenpairs"])
-        self.eigenpairs.setToolTip("Number of smallest eigenpairs of the heat kernel")
-        self.similarity = dspin(0.01, 1.0, 0.05, 3, d["similarity"])
-        self.similarity.setToolTip("Similarity of the persistence clustering at which features are reported")
-        self.t_min = dspin(1e-6, 1e6, 0.001, 6, d["t_min"])
-        self.t_max = dspin(1e-6, 1e6, 0.1, 6, d["t_max"])
-        self.t_step = dspin(1e-6, 1e6, 0.001, 6, d["t_step"])
-        for s in (self.t_min, self.t_max, self.t_step):
-            s.setToolTip("Time range of the retention record, at unit surface area")
-        self.mu = dspin(1e-6, 1e6, 0.5, 3, d["mu"])
-        self.mu.setToolTip("Threshold mu")
-        self.edge_length = dspin(0.0, 1000.0, 0.5, 3, 0.0, " mm")
-        self.edge_length.setSpecialValueText("auto")
-        self.edge_length.setToolTip("Target edge length of the library's own refinement; auto picks 1/50 of the bounding box diagonal")
         form.addRow("Mesh edge length", self.max_length)
-        form.addRow("Eigenpairs", self.eigenpairs)
-        form.addRow("Similarity", self.similarity)
-        form.addRow("Time min", self.t_min)
-        form.addRow("Time max", self.t_max)
-        form.addRow("Time step", self.t_step)
-        form.addRow("Threshold mu", self.mu)
-        form.addRow("Refine edge length", self.edge_length)
+        lay.addWidget(box)
+
+        # every library parameter, from the library's own list, under a collapsed group
+        self.advanced_button = QtGui.QToolButton()
+        self.advanced_button.setText("Advanced (library parameters)")
+        self.advanced_button.setCheckable(True)
+        self.advanced_button.setChecked(False)
+        self.advanced_button.setToolButtonStyle(QtCore.Qt.ToolButtonTextBesideIcon)
+        self.advanced_button.setArrowType(QtCore.Qt.RightArrow)
+        self.advanced_button.toggled.connect(self._toggle_advanced)
+        lay.addWidget(self.advanced_button)
+        self.advanced_box = QtGui.QWidget()
+        adv = QtGui.QFormLayout(self.advanced_box)
+        self.advanced = {}
+        for name, default in sorted(core.load_library().defaults().items()):
+            field = ParamField(name, default)
+            self.advanced[name] = field
+            adv.addRow(name, field.widget)
         defaults = QtGui.QPushButton("Restore defaults")
         defaults.clicked.connect(self.restore_defaults)
-        form.addRow(defaults)
-        lay.addWidget(box)
+        adv.addRow(defaults)
+        self.advanced_box.setVisible(False)
+        lay.addWidget(self.advanced_box)
 
         self.progress = QtGui.QProgressBar()
         self.progress.setRange(0, 1000)
@@ -109,50 +100,37 @@ class RecognizePanel:
         self.status = QtGui.QLabel("Press OK to run.")
         self.status.setWordWrap(True)
         lay.addWidget(self.status)
+
+        self.results = ResultsWidget()
+        self.results.setVisible(False)
+        lay.addWidget(self.results, 1)
         return w
 
-    def restore_defaults(self):
-        d = core.load_library().defaults()
-        self.max_length.setValue(core.DEFAULT_MAX_LENGTH)
-        self.eigenpairs.setValue(d["eigenpairs"])
-        self.similarity.setValue(d["similarity"])
-        self.t_min.setValue(d["t_min"])
-        self.t_max.setValue(d["t_max"])
-        self.t_step.setValue(d["t_step"])
-        self.mu.setValue(d["mu"])
-        self.edge_length.setValue(0.0)
+    def _toggle_advanced(self, on):
+        self.advanced_box.setVisible(on)
+        self.advanced_button.setArrowType(QtCore.Qt.DownArrow if on else QtCore.Qt.RightArrow)
 
-    def _fields(self):
-        return {
-            "MaxLength": self.max_length, "Eigenpairs": self.eigenpairs, "Similarity": self.similarity,
-            "TMin": self.t_min, "TMax": self.t_max, "TStep": self.t_step, "Mu": self.mu,
-            "EdgeLength": self.edge_length,
-        }
+    def restore_defaults(self):
+        self.max_length.setValue(core.DEFAULT_MAX_LENGTH)
+        for field in self.advanced.values():
+            field.reset()
 
     def _load_prefs(self):
         p = App.ParamGet(core.PREF_PATH)
-        for name, w in self._fields().items():
-            if isinstance(w, QtGui.QSpinBox):
-                w.setValue(p.GetInt(name, w.value()))
-            else:
-                w.setValue(p.GetFloat(name, w.value()))
+        self.max_length.setValue(p.GetFloat("MaxLength", self.max_length.value()))
 
     def _save_prefs(self):
-        p = App.ParamGet(core.PREF_PATH)
-        for name, w in self._fields().items():
-            if isinstance(w, QtGui.QSpinBox):
-                p.SetInt(name, w.value())
-            else:
-                p.SetFloat(name, w.value())
+        App.ParamGet(core.PREF_PATH).SetFloat("MaxLength", self.max_length.value())
 
     def params(self):
-        """The keyword parameters of core.recognize from the form."""
-        el = self.edge_length.value()
-        return dict(
-            eigenpairs=self.eigenpairs.value(), similarity=self.similarity.value(), t_min=self.t_min.value(),
-            t_max=self.t_max.value(), t_step=self.t_step.value(), mu=self.mu.value(),
-            edge_length=el if el > 0 else None,
-        )
+        """The keyword parameters of core.recognize from the form: the Advanced fields that
+        differ from the library's defaults (the others are left to the library)."""
+        out = {}
+        for name, field in self.advanced.items():
+            v = field.value()
+            if v != field.default:
+                out[name] = v
+        return out
 
     def _set_status(self, text, error=False):
         self.status.setText(text)
@@ -160,8 +138,8 @@ class RecognizePanel:
 
     def _set_running(self, running):
         self.stop_button.setEnabled(running)
-        for w in self._fields().values():
-            w.setEnabled(not running and (w is not self.max_length or not core.is_mesh_object(self.obj)))
+        self.max_length.setEnabled(not running and not core.is_mesh_object(self.obj))
+        self.advanced_box.setEnabled(not running)
 
     # -- task dialog protocol --------------------------------------------------------
 
@@ -169,9 +147,12 @@ class RecognizePanel:
         return int(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
 
     def accept(self):
-        """OK starts a run; the dialog closes by itself when the results are in."""
+        """OK starts a run; once the results are in (the table shows them), OK closes."""
         if self.state in (TESSELLATING, RUNNING):
             return False
+        if self.state == DONE:
+            Gui.Control.closeDialog()
+            return True
         self.start()
         return False
 
@@ -195,6 +176,7 @@ class RecognizePanel:
         self.cancel_requested_at = None
         self.stopped_after = None
         self._set_running(True)
+        self.results.setVisible(False)
         try:
             self._kwargs = self.params()
             core.make_params(**self._kwargs)  # reject bad names early
@@ -224,6 +206,16 @@ class RecognizePanel:
         self._timer.start(POLL_MS)
 
     def _tick(self):
+        t0 = time.monotonic()
+        phase = self.state
+        try:
+            self._tick_work()
+        finally:
+            dt = time.monotonic() - t0
+            if dt > self.longest_tick[0]:
+                self.longest_tick = (dt, phase if self.state == phase else "%s -> %s" % (phase, self.state))
+
+    def _tick_work(self):
         try:
             if self.state == TESSELLATING:
                 if self.cancel_requested_at is not None:
@@ -282,6 +274,12 @@ class RecognizePanel:
         self._set_status(msg, error=True)
         self.progress.setFormat("failed")
         self._set_running(False)
+        # a message box, not modal: the event loop (and the user) carry on
+        box = QtGui.QMessageBox(QtGui.QMessageBox.Critical, "Shape Terra", str(e), QtGui.QMessageBox.Ok, Gui.getMainWindow())
+        box.setWindowModality(QtCore.Qt.NonModal)
+        box.setAttribute(QtCore.Qt.WA_DeleteOnClose, False)
+        box.show()
+        self.error_box = box
 
     def _finish(self, report):
         try:
@@ -294,9 +292,204 @@ class RecognizePanel:
         n = len(report.get("features", []))
         self.progress.setValue(1000)
         self.progress.setFormat("done")
-        self._set_status("%d feature(s) found." % n)
         App.Console.PrintMessage("Shape Terra: %d feature(s) found in %s\n" % (n, self.obj.Label))
         self._set_running(False)
+        self._set_status("%d feature(s) found. Click a row to select its faces; OK closes the panel." % n)
+        self.results.set_group(self.result_group)
+        self.results.setVisible(True)
         Gui.Selection.clearSelection()
         Gui.Selection.addSelection(self.result_group)
-        Gui.Control.closeDialog()
+
+
+class ParamField:
+    """The editor of one library parameter, made from its default's type: a check box for a
+    boolean, else a line edit holding the value as text (a list as comma-separated numbers,
+    an unset value such as edge_length's as empty: "auto")."""
+
+    def __init__(self, name, default):
+        self.name = name
+        self.default = default
+        if isinstance(default, bool):
+            self.widget = QtGui.QCheckBox()
+        else:
+            self.widget = QtGui.QLineEdit()
+            if default is None:
+                self.widget.setPlaceholderText("auto")
+        self.widget.setObjectName("param_" + name)
+        self.widget.setToolTip("%s (library default: %s)" % (name, self.text_of(default) or "auto"))
+        self.reset()
+
+    @staticmethod
+    def text_of(v):
+        if v is None:
+            return ""
+        if isinstance(v, (list, tuple)):
+            return ", ".join(ParamField.text_of(x) for x in v)
+        if isinstance(v, float):
+            return repr(v)
+        return str(v)
+
+    def reset(self):
+        if isinstance(self.default, bool):
+            self.widget.setChecked(self.default)
+        else:
+            self.widget.setText(self.text_of(self.default))
+
+    def set(self, value):
+        """Sets the field to ``value`` (tests, scripts)."""
+        if isinstance(self.default, bool):
+            self.widget.setChecked(bool(value))
+        else:
+            self.widget.setText(self.text_of(value))
+
+    def value(self):
+        """The field's value in the type of the default; a text that does not read raises
+        core.InputError naming the parameter."""
+        if isinstance(self.default, bool):
+            return self.widget.isChecked()
+        text = self.widget.text().strip()
+        d = self.default
+        try:
+            if d is None:
+                return None if text in ("", "auto") else float(text)
+            if isinstance(d, str):
+                return text
+            if isinstance(d, (list, tuple)):
+                return [float(x) for x in text.replace(";", ",").split(",") if x.strip()]
+            if isinstance(d, int):
+                return int(text)
+            return float(text)
+        except ValueError:
+            raise core.InputError("%s: %r is not a valid value (default %s)" % (self.name, text, self.text_of(d) or "auto"))
+
+
+class ResultsWidget(QtGui.QWidget):
+    """The features of a result group as a sortable table with a kind filter; selecting a row
+    selects the feature's object, its solid faces and its mesh facets; Export as JSON (the
+    library's report-v1 document) or CSV (the rows shown)."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.group = None
+        self.report = None
+        lay = QtGui.QVBoxLayout(self)
+        lay.setContentsMargins(0, 0, 0, 0)
+        top = QtGui.QHBoxLayout()
+        top.addWidget(QtGui.QLabel("Kind:"))
+        self.kind_filter = QtGui.QComboBox()
+        self.kind_filter.currentIndexChanged.connect(self.apply_filter)
+        top.addWidget(self.kind_filter, 1)
+        lay.addLayout(top)
+        heads = [h for h, _ in core.RESULT_COLUMNS]
+        self.table = QtGui.QTableWidget(0, len(heads))
+        self.table.setHorizontalHeaderLabels(heads)
+        self.table.setEditTriggers(QtGui.QAbstractItemView.NoEditTriggers)
+        self.table.setSelectionBehavior(QtGui.QAbstractItemView.SelectRows)
+        self.table.setSelectionMode(QtGui.QAbstractItemView.SingleSelection)
+        self.table.setSortingEnabled(True)
+        self.table.verticalHeader().setVisible(False)
+        self.table.setMinimumHeight(180)
+        self.table.itemSelectionChanged.connect(self._selection_changed)
+        lay.addWidget(self.table, 1)
+        buttons = QtGui.QHBoxLayout()
+        self.export_json_button = QtGui.QPushButton("Export JSON...")
+        self.export_json_button.clicked.connect(self._export_json)
+        self.export_csv_button = QtGui.QPushButton("Export CSV...")
+        self.export_csv_button.clicked.connect(self._export_csv)
+        buttons.addWidget(self.export_json_button)
+        buttons.addWidget(self.export_csv_button)
+        lay.addLayout(buttons)
+
+    def set_group(self, group):
+        """Fills the table from ``group`` (a result group of core.build_results)."""
+        self.group = group
+        self.report = core.report_of(group)
+        feats = self.report.get("features", [])
+        self.table.setSortingEnabled(False)
+        self.table.clearContents()
+        self.table.setRowCount(len(feats))
+        for r, f in enumerate(feats):
+            for c, (_, get) in enumerate(core.RESULT_COLUMNS):
+                v = get(f)
+                item = QtGui.QTableWidgetItem()
+                if isinstance(v, (int, float)) and not isinstance(v, bool):
+                    item.setData(QtCore.Qt.DisplayRole, round(v, 4) if isinstance(v, float) else v)
+                else:
+                    item.setText(str(v))
+                if c == 0:
+                    item.setData(QtCore.Qt.UserRole, int(f.get("id", r)))
+                if c == 1:  # the kind in the feature's colour, as on the mesh
+                    item.setForeground(QtGui.QBrush(QtGui.QColor.fromRgbF(*core.feature_color(r))))
+                self.table.setItem(r, c, item)
+        self.table.setSortingEnabled(True)
+        self.table.resizeColumnsToContents()
+        self.kind_filter.blockSignals(True)
+        self.kind_filter.clear()
+        self.kind_filter.addItem("All kinds", "")
+        for k in sorted({f.get("kind", "") for f in feats}):
+            self.kind_filter.addItem(k, k)
+        self.kind_filter.blockSignals(False)
+        self.apply_filter()
+
+    def row_ids(self, visible_only=True):
+        """Feature ids of the rows, in the table's order (sorted as shown)."""
+        out = []
+        for r in range(self.table.rowCount()):
+            if visible_only and self.table.isRowHidden(r):
+                continue
+            out.append(self.table.item(r, 0).data(QtCore.Qt.UserRole))
+        return out
+
+    def row_of(self, fid):
+        for r in range(self.table.rowCount()):
+            if self.table.item(r, 0).data(QtCore.Qt.UserRole) == fid:
+                return r
+        return None
+
+    def apply_filter(self, *_):
+        kind = self.kind_filter.currentData() if self.kind_filter.count() else ""
+        for r in range(self.table.rowCount()):
+            self.table.setRowHidden(r, bool(kind) and self.table.item(r, 1).text() != kind)
+
+    def select_feature(self, fid):
+        """Selects the row of feature ``fid`` (as a click does)."""
+        r = self.row_of(fid)
+        if r is not None:
+            self.table.selectRow(r)
+
+    def selected_id(self):
+        rows = {i.row() for i in self.table.selectedItems()}
+        if not rows:
+            return None
+        return self.table.item(min(rows), 0).data(QtCore.Qt.UserRole)
+
+    def _selection_changed(self):
+        if self.group is None:
+            return
+        fid = self.selected_id()
+        try:
+            core.select_feature(self.group, core.feature_objects(self.group).get(fid) if fid is not None else None)
+        except Exception as e:  # a deleted group or object: a message, not a crash
+            App.Console.PrintError("Shape Terra: cannot select feature %s: %s\n" % (fid, e))
+
+    def _ask_path(self, title, suffix, filt):
+        base = self.group.Label.replace("/", "_") if self.group is not None else "features"
+        path, _ = QtGui.QFileDialog.getSaveFileName(self, title, base + suffix, filt)
+        return path
+
+    def _export_json(self):
+        path = self._ask_path("Export the report (JSON)", ".json", "JSON (*.json);;All files (*)")
+        if path:
+            self._export(core.export_json, path)
+
+    def _export_csv(self):
+        path = self._ask_path("Export the features (CSV)", ".csv", "CSV (*.csv);;All files (*)")
+        if path:
+            self._export(lambda g, p: core.export_csv(g, p, self.row_ids()), path)
+
+    def _export(self, fn, path):
+        try:
+            fn(self.group, path)
+            App.Console.PrintMessage("Shape Terra: wrote %s\n" % path)
+        except Exception as e:
+            QtGui.QMessageBox.critical(self, "Shape Terra", "Cannot write %s:\n%s" % (path, e))

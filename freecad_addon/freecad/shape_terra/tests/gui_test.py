@@ -87,7 +87,7 @@ def run():
     check("the library installed next to the add-on is found", "/Mod/shape_terra/" in lib.path, lib.path)
 
     doc = App.newDocument("ShapeTerraGui")
-    part = util.add_part(doc, util.boss_circle_solid(), "BossCircle")
+    part = util.add_part(doc, util.holes_boss_solid(), "HolesBoss")
     Gui.SendMsgToActiveView("ViewFit")
     Gui.Selection.clearSelection()
     check("command inactive without selection", not commands.RecognizeCommand().IsActive())
@@ -98,9 +98,12 @@ def run():
     meter = StallMeter()
     panel = open_panel(part)
     check("task panel open", panel is not None and Gui.Control.activeDialog())
+    check("the library parameters are under a collapsed Advanced group, all of them",
+          not panel.advanced_box.isVisible() and set(panel.advanced) == set(lib.defaults()),
+          sorted(set(lib.defaults()) ^ set(panel.advanced)))
+    check("the form's parameters are the defaults: nothing sent", panel.params() == {}, panel.params())
     pump(lambda: False, 0.3)
     Gui.getMainWindow().grab().save(os.path.join(OUT, "shape_terra_panel.png"))
-    before = {o.Name for o in doc.Objects}
     undo_before = doc.UndoCount
     meter.reset()
     t0 = time.monotonic()
@@ -109,33 +112,139 @@ def run():
     elapsed = time.monotonic() - t0
     results["run_seconds"] = round(elapsed, 3)
     results["longest_gui_stall_seconds"] = round(meter.longest, 3)
+    results["longest_panel_tick"] = [round(panel.longest_tick[0], 3), panel.longest_tick[1]]
     check("run finished", finished and panel.state == task_panel.DONE, "%s %s" % (panel.state, panel.last_error))
-    # the longest stall is the Mefisto tessellation of the largest face (about 0.7 s here on an
-    # idle machine); 3 s leaves room for a loaded CI machine
+    # the longest stall is the Mefisto tessellation of the largest face or writing the results
+    # (well under a second here on an idle machine); 3 s leaves room for a loaded CI machine
     check("GUI responsive during the run", meter.longest < 3.0, "longest stall %.3f s over %.1f s" % (meter.longest, elapsed))
-    pump(lambda: not Gui.Control.activeDialog(), 5)
-    check("dialog closed after the run", not Gui.Control.activeDialog())
+    pump(lambda: False, 0.3)
+    check("the panel stays open with the results", Gui.Control.activeDialog() and panel.results.isVisible())
     group = panel.result_group
     check("result group created", group is not None and group.Name in {o.Name for o in doc.Objects})
+    report = json.loads(group.ReportJson) if group is not None else {"features": []}
+    feats = report["features"]
+    results["features"] = len(feats)
+    check("three features found (two holes, one boss)",
+          sorted(f["kind"] for f in feats) == ["pocket", "pocket", "protrusion"], [f["kind"] for f in feats])
     if group is not None:
-        report = json.loads(group.ReportJson)
-        results["features"] = len(report["features"])
-        feats = [o for o in group.Group if hasattr(o, "Kind")]
-        check("one object per feature", len(feats) == len(report["features"]), "%d objects" % len(feats))
+        objs = [o for o in group.Group if hasattr(o, "Kind")]
+        check("one object per feature", len(objs) == len(feats), "%d objects" % len(objs))
         check("analysed mesh coloured per triangle",
               group.AnalysedMesh.ViewObject.Coloring and len(group.AnalysedMesh.FaceColors) == group.AnalysedMesh.Mesh.CountFacets)
-        check("table present", group.Table.get("B1") == "Kind")
         check("one undo step", doc.UndoCount == undo_before + 1, "%d -> %d" % (undo_before, doc.UndoCount))
         check("source hidden", not part.ViewObject.Visibility)
 
+    # -- the results table ---------------------------------------------------------
+    rw = panel.results
+    table = rw.table
+    heads = [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]
+    check("the table has one row per feature", table.rowCount() == len(feats), table.rowCount())
+    check("the table's columns", heads[:6] == ["Id", "Kind", "Through", "Direction", "Height / depth", "Profile"], heads)
+    by_id = {f["id"]: f for f in feats}
+    hcol = heads.index("Height / depth")
+    ok = all(abs(float(table.item(r, hcol).text()) - by_id[rw.row_ids(False)[r]]["height"]) < 1e-3
+             for r in range(table.rowCount()))
+    check("the rows show the report's heights", ok)
+    ccol = heads.index("Dimensions")
+    check("the rows show the profile's dimensions",
+          all(table.item(r, ccol).text().startswith("radius=") for r in range(table.rowCount())))
+    table.sortItems(hcol, QtCore.Qt.DescendingOrder)
+    shown = [by_id[i]["height"] for i in rw.row_ids()]
+    check("sorting by height sorts numerically", shown == sorted(shown, reverse=True), shown)
+    rw.kind_filter.setCurrentIndex(rw.kind_filter.findData("pocket"))
+    shown_kinds = [by_id[i]["kind"] for i in rw.row_ids()]
+    check("the kind filter shows the pockets only", shown_kinds == ["pocket", "pocket"], shown_kinds)
+    rw.kind_filter.setCurrentIndex(0)
+    check("All kinds shows every row", len(rw.row_ids()) == len(feats))
+    # export from the panel's functions (the buttons only add a file dialog)
+    core.export_csv(group, os.path.join(OUT, "gui_features.csv"), rw.row_ids())
+    core.export_json(group, os.path.join(OUT, "gui_report.json"))
+    with open(os.path.join(OUT, "gui_features.csv")) as fh:
+        check("CSV export: a header and the rows shown, in the table's order",
+              [l.split(",")[0] for l in fh.read().splitlines()] == ["id"] + [str(i) for i in rw.row_ids()])
+
+    # click the boss's row (as a user does: a mouse click on its cell)
+    boss_id = [f["id"] for f in feats if f["kind"] == "protrusion"][0]
+    boss_obj = core.feature_objects(group)[boss_id]
+    r = rw.row_of(boss_id)
+    table.scrollToItem(table.item(r, 1))
+    rect = table.visualItemRect(table.item(r, 1))
+    try:
+        from PySide2 import QtTest  # FreeCAD's PySide shim has no QtTest
+
+        QtTest.QTest.mouseClick(table.viewport(), QtCore.Qt.LeftButton, QtCore.Qt.NoModifier, rect.center())
+        results["row_clicked_with"] = "QTest.mouseClick"
+    except ImportError:
+        table.selectRow(r)
+        results["row_clicked_with"] = "selectRow"
+    pump(lambda: False, 0.3)
+    check("a click selects the row", rw.selected_id() == boss_id, rw.selected_id())
+    sel = Gui.Selection.getSelectionEx()
+    sel_objs = [x.Object.Name for x in sel]
+    check("the feature's object is selected (tree)", boss_obj.Name in sel_objs, sel_objs)
+    src_subs = [list(x.SubElementNames) for x in sel if x.Object is part]
+    want = core.source_face_names(boss_obj)
+    check("the solid's faces of the feature are selected", src_subs and sorted(src_subs[0]) == sorted(want),
+          "%s vs %s" % (src_subs, want))
+    facets = sorted(group.AnalysedMesh.Mesh.getSelectedFacets()) if hasattr(group.AnalysedMesh.Mesh, "getSelectedFacets") \
+        else sorted(group.AnalysedMesh.Mesh.getFacetSelection())
+    check("the feature's facets are highlighted on the coloured mesh", facets == sorted(boss_obj.Facets) and facets,
+          "%d facets" % len(facets))
+    tree_items = [i for i in Gui.getMainWindow().findChildren(QtGui.QTreeWidget)]
+    sel_tree = [it.text(0) for t in tree_items for it in t.selectedItems()]
+    check("the tree shows the feature selected", boss_obj.Label in sel_tree, sel_tree)
+
+    # widen the task panel so the table's columns show, as a user would drag it
+    docks = [d for d in Gui.getMainWindow().findChildren(QtGui.QDockWidget) if d.objectName() == "Combo View"]
+    if docks:
+        Gui.getMainWindow().resizeDocks(docks, [640], QtCore.Qt.Horizontal)
     view = Gui.ActiveDocument.ActiveView
     view.viewTrimetric()  # not isometric: the headlight would light three faces alike
     view.fitAll()
-    pump(lambda: False, 0.5)
+    pump(lambda: False, 0.8)
     shot = os.path.join(OUT, "shape_terra_gui.png")
     view.saveImage(shot, 1280, 900, "White")
     check("screenshot saved", os.path.isfile(shot) and os.path.getsize(shot) > 10000, shot)
-    Gui.getMainWindow().grab().save(os.path.join(OUT, "shape_terra_gui_window.png"))
+    win = Gui.getMainWindow()
+    win.grab().save(os.path.join(OUT, "shape_terra_gui_window.png"))
+    # what the X server shows: the real window as a user sees it, 3D view included
+    screen = QtGui.QApplication.primaryScreen() if hasattr(QtGui.QApplication, "primaryScreen") else None
+    if screen is None:
+        from PySide2 import QtGui as QtGui2
+
+        screen = QtGui2.QGuiApplication.primaryScreen()
+    screen_png = os.path.join(OUT, "shape_terra_gui_screen.png")
+    screen.grabWindow(0).save(screen_png)
+    check("screen capture saved", os.path.isfile(screen_png) and os.path.getsize(screen_png) > 10000, screen_png)
+    results["screen_capture"] = screen_png
+
+    # OK closes the panel; the results stay
+    panel.accept()
+    check("OK closes the panel after the run", pump(lambda: not Gui.Control.activeDialog(), 5))
+    check("the results stay", group.Name in {o.Name for o in doc.Objects})
+
+    # -- the CAM hand-off from the GUI ------------------------------------------------
+    from freecad.shape_terra import cam
+
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(group)
+    check("drill command active on a solid's results", commands.DrillCommand().IsActive())
+    Gui.runCommand("ShapeTerra_Drill")
+    pump(lambda: False, 0.5)
+    jobs = cam.jobs_of(doc)
+    ops = [o for j in jobs for o in j.Operations.Group if hasattr(o, "ShapeTerraFeatures")]
+    check("the drill command makes a job with one drilling per hole", len(jobs) == 1 and len(ops) == 2,
+          "%d jobs, %d ops" % (len(jobs), len(ops)))
+    check("the drilling operations have Path's view provider",
+          all(o.ViewObject is not None and o.ViewObject.Proxy is not None for o in ops))
+    results["drilling_ops"] = [{"label": o.Label, "base": [(b.Name, list(s)) for b, s in o.Base],
+                                "start": o.StartDepth.Value, "final": o.FinalDepth.Value} for o in ops]
+    Gui.ActiveDocument.ActiveView.fitAll()
+    win.grab().save(os.path.join(OUT, "shape_terra_gui_drilling.png"))
+    # the job's objects are not the subject of the rest: remove them (undo the step)
+    doc.undo()
+    pump(lambda: False, 0.3)
+    part.ViewObject.Visibility = False
 
     # -- a part with several features, through the scripting entry -----------------
     try:
@@ -190,18 +299,24 @@ def run():
     want = sorted({v for i in top for v in tris[i]})
     check("a region run on a mesh", panel.state == task_panel.DONE and list(panel.result_group.Region) == want,
           "%s, region %s" % (panel.state, panel.result_group and len(panel.result_group.Region)))
+    panel.accept()  # close the results
     pump(lambda: not Gui.Control.activeDialog(), 5)
     mesh.ViewObject.clearSelection()
     mesh.ViewObject.Visibility = True
 
     names = {o.Name for o in doc.Objects}
     panel = open_panel(mesh)
-    panel.t_min.setValue(2.0)
-    panel.t_max.setValue(1.0)
+    panel.advanced["t_min"].set(2.0)
+    panel.advanced["t_max"].set(1.0)
     panel.accept()
     pump(lambda: panel.state in (task_panel.DONE, task_panel.FAILED, task_panel.CANCELLED), 60)
     check("a library error is shown in the panel",
           panel.state == task_panel.FAILED and "t_min" in panel.status.text(), panel.status.text())
+    box = panel.error_box
+    check("a library error is a message box", box is not None and box.isVisible() and "t_min" in box.text(),
+          box.text() if box is not None else None)
+    if box is not None:
+        box.close()
     check("a failed run leaves the document unchanged", {o.Name for o in doc.Objects} == names)
     # close it as a user does: the task view's Cancel button
     boxes = [b for b in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox)
