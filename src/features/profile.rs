@@ -231,6 +231,20 @@ fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
             last = cur;
             j += 1;
         }
+        // The bend's shoulders: the lesser turns of the same sign just before and after it
+        // (a 90-degree corner of radius 6 on a 2 mm mesh turns 9, 18, 18, 18, 18, 9).
+        let shoulder = |i: usize| turns[i].signum() == sign && turns[i].abs() > 2f64.to_radians();
+        // Only the vertex right before and right after, and only within the bend gap.
+        let (core_first, core_last) = (first, last);
+        let (mut first, mut last) = (first, last);
+        let before = (first + n - 1) % n;
+        if before != last && shoulder(before) && dist(before, core_first) < gap {
+            first = before;
+        }
+        let after = (last + 1) % n;
+        if after != first && shoulder(after) && dist(core_last, after) < gap {
+            last = after;
+        }
         let span = dist(first, last);
         let mut total = 0.0;
         let mut i = first;
