@@ -150,7 +150,7 @@ pub(super) fn feature(
         }
         None => (profile::classify(&rim2), rim_pts.clone()),
     };
-    let profile = super::rims::wall_circle(mesh, patches, &region.triangles, direction, &profile)
+    let profile = super::rims::wall_profile(mesh, patches, &region.triangles, direction, &profile)
         .unwrap_or(profile);
     // Where the axis through the profile's centroid meets the host, on the rim's side.
     let rim_centre = crate::geom::mean(&rim_pts);

@@ -276,8 +276,8 @@ pub fn find(
                 outline = w.mid.outline.iter().map(|&q| lift(q, n, d)).collect();
             }
         }
-        if let Some(circle) = wall_circle(mesh, patches, &region.triangles, n, &profile) {
-            profile = circle;
+        if let Some(walled) = wall_profile(mesh, patches, &region.triangles, n, &profile) {
+            profile = walled;
         }
         found.push(RimFeature {
             kind,
@@ -330,64 +330,137 @@ fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
     }
 }
 
-/// The feature's profile as the circle of its wall, when the polygon read from its rim or
-/// section is not a circle but its walls are one cylinder along `direction`: a hole of r 2.5
-/// on a 2 mm mesh has 8 rim vertices, the polygon of an octagon (45-degree turns), while its
-/// wall is one face that a cylinder fits (an octagonal prism's walls are 8 planar faces
-/// between sharp edges). Walls: the region's triangles whose normal is within 60 degrees of
-/// orthogonal to the direction; the cylinder faces (axis within 3 degrees of the direction,
-/// radii within 2% of the largest) must cover 80% of their area.
-pub(super) fn wall_circle(
+/// The feature's profile read from its walls' fitted faces, when the polygon read from its rim
+/// or section is not already a circle (nor a slot, for the slot rule):
+/// - a circle, when one cylinder along `direction` covers 80% of the wall area: a hole of r 2.5
+///   on a 2 mm mesh has 8 rim vertices, the polygon of an octagon (45-degree turns), while its
+///   wall is one face that a cylinder fits (an octagonal prism's walls are 8 planar faces
+///   between sharp edges);
+/// - a slot, when two cylinders along `direction` of one radius (within 3%) on two axes, and
+///   planar faces parallel to `direction`, cover 80% of it: on the noisy meshes the slot's
+///   section wobbles past the polygon rules (3-sided polygons), its round ends still fit.
+///
+/// Walls: the region's triangles whose normal is within 60 degrees of orthogonal to the
+/// direction; cylinder axes within 3 degrees of it.
+pub(super) fn wall_profile(
     mesh: &Mesh,
     patches: &Patches,
     triangles: &[u32],
     direction: [f64; 3],
     profile: &Profile,
 ) -> Option<Profile> {
-    // (A slot's walls are two planes and two half cylinders: 23% cylinder on a 6 x 22 slot.)
     if profile.shape == "circle" {
         return None;
     }
+    let is_wall = |f: u32| dot(patches.normals[f as usize], direction).abs() < 0.5;
     let walls: f64 = triangles
         .iter()
-        .filter(|&&f| dot(patches.normals[f as usize], direction).abs() < 0.5)
+        .filter(|&&f| is_wall(f))
         .map(|&f| mesh.face_area(f as usize))
         .sum();
+    if walls <= 0.0 {
+        return None;
+    }
+    let cos_axis = 3f64.to_radians().cos();
+    // Area of the region per patch: cylinders along the direction, and planar walls.
     let mut cylinders: BTreeMap<u32, f64> = BTreeMap::new();
+    let mut planes = 0.0;
     for &f in triangles {
         let p = patches.of_triangle[f as usize];
-        if let Some(Surface::Cylinder { axis, .. }) = patches.patches[p as usize].surface {
-            if dot(axis, direction).abs() > 3f64.to_radians().cos() {
+        match patches.patches[p as usize].surface {
+            Some(Surface::Cylinder { axis, .. }) if dot(axis, direction).abs() > cos_axis => {
                 *cylinders.entry(p).or_insert(0.0) += mesh.face_area(f as usize);
             }
+            Some(Surface::Plane { normal, .. }) if dot(normal, direction).abs() < 0.05 => {
+                planes += mesh.face_area(f as usize);
+            }
+            _ => {}
         }
     }
-    let (&big, _) = cylinders.iter().max_by(|a, b| a.1.total_cmp(b.1))?;
-    let Some(Surface::Cylinder { point, radius, .. }) = patches.patches[big as usize].surface
-    else {
-        return None;
+    let cyl = |p: u32| match patches.patches[p as usize].surface {
+        Some(Surface::Cylinder { point, radius, .. }) => Some((point, radius)),
+        _ => None,
     };
-    let same: f64 = cylinders
-        .iter()
-        .filter(|&(&p, _)| {
-            patches.patches[p as usize]
-                .surface
-                .and_then(|s| s.radius())
-                .is_some_and(|r| (r - radius).abs() <= 0.02 * radius)
-        })
-        .map(|(_, a)| a)
-        .sum();
-    if walls <= 0.0 || same < 0.8 * walls {
+    let mut by_area: Vec<(u32, f64)> = cylinders.into_iter().collect();
+    by_area.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let (big, _) = *by_area.first()?;
+    let (point, radius) = cyl(big)?;
+    let (u, v) = plane_basis(direction);
+    let in_plane = |q: [f64; 3]| [dot(q, u), dot(q, v)];
+    let same_radius = |r: f64| (r - radius).abs() <= 0.03 * radius;
+    // Whether the axis through `q` is the one through `c` (within 10% of the radius).
+    let same_axis = |q: [f64; 3], c: [f64; 3]| {
+        let d = sub(q, c);
+        norm(sub(d, scale(direction, dot(d, direction)))) <= 0.1 * radius
+    };
+    let coaxial = |q: [f64; 3]| same_axis(q, point);
+    // The cylinders of the big one's radius on its axis, and on another axis.
+    let (mut on_axis, mut other): (f64, Option<([f64; 3], f64)>) = (0.0, None);
+    for &(p, a) in &by_area {
+        let Some((q, r)) = cyl(p) else { continue };
+        if !same_radius(r) {
+            continue;
+        }
+        if coaxial(q) {
+            on_axis += a;
+        } else if other.is_none_or(|(_, oa)| a > oa) {
+            other = Some((q, a));
+        }
+    }
+    let mut dimensions = BTreeMap::new();
+    if on_axis >= 0.8 * walls {
+        dimensions.insert("radius".to_string(), radius);
+        return Some(Profile {
+            shape: "circle",
+            area: std::f64::consts::PI * radius * radius,
+            dimensions,
+            centroid: in_plane(point),
+        });
+    }
+    // A slot read from the section stays a slot (its own measures).
+    if profile.shape == "slot" {
         return None;
     }
-    let (u, v) = plane_basis(direction);
-    let mut dimensions = BTreeMap::new();
-    dimensions.insert("radius".to_string(), radius);
+    let (q, _) = other?;
+    // Exactly two axes (a rounded rectangle's corners are four cylinders of one radius on four
+    // axes), apart by more than half the radius (two fits of one round wall are not a slot).
+    let same_radius_axes: Vec<[f64; 3]> = by_area
+        .iter()
+        .filter_map(|&(p, _)| cyl(p))
+        .filter(|&(_, r)| same_radius(r))
+        .map(|(c, _)| c)
+        .collect();
+    if same_radius_axes
+        .iter()
+        .any(|&c| !coaxial(c) && !same_axis(c, q))
+    {
+        return None;
+    }
+    let ends: f64 = by_area
+        .iter()
+        .filter_map(|&(p, a)| cyl(p).map(|c| (c, a)))
+        .filter(|&((c, r), _)| same_radius(r) && (coaxial(c) || same_axis(c, q)))
+        .map(|(_, a)| a)
+        .sum();
+    if ends + planes < 0.8 * walls {
+        return None;
+    }
+    let (a2, b2) = (in_plane(point), in_plane(q));
+    let sep = [b2[0] - a2[0], b2[1] - a2[1]];
+    let d = (sep[0] * sep[0] + sep[1] * sep[1]).sqrt();
+    if d < 0.5 * radius {
+        return None;
+    }
+    let (width, length) = (2.0 * radius, d + 2.0 * radius);
+    let angle = sep[1].atan2(sep[0]).to_degrees().rem_euclid(180.0);
+    dimensions.insert("width".to_string(), width);
+    dimensions.insert("length".to_string(), length);
+    dimensions.insert("angle_deg".to_string(), angle);
     Some(Profile {
-        shape: "circle",
-        area: std::f64::consts::PI * radius * radius,
+        shape: "slot",
+        area: width * length - width * width * (1.0 - std::f64::consts::PI / 4.0),
         dimensions,
-        centroid: [dot(point, u), dot(point, v)],
+        centroid: [0.5 * (a2[0] + b2[0]), 0.5 * (a2[1] + b2[1])],
     })
 }
 
