@@ -22,6 +22,7 @@ pub mod params;
 pub mod persistence;
 pub mod pipeline;
 pub mod report;
+pub mod similar;
 pub mod spectrum;
 
 pub use io::{ReadError, read_mesh};
