@@ -1,15 +1,20 @@
 //! The `shape-terra` command-line tool: inspect a mesh (`info`), its spectrum (`spectrum`), its
-//! heat retention (`heat`), and recognize its features (`recognize`, writing report-v1).
+//! heat retention (`heat`), and recognize its features (`recognize`, writing report-v1); over
+//! many parts, `batch` writes a feature index (index-v1) that `find` and `similar` query.
 //!
 //! Exit codes: 0 when the command did its work (a report with no feature included), 1 when the
 //! input cannot be read or analysed or an output cannot be written (one line on standard error
 //! names the file and, where it applies, the line or byte), 2 for a command-line misuse
 //! (clap's message), 101 for an internal error (a bug: a one-line message, never a backtrace).
 
+#[path = "shape_terra_cli/batch_cmd.rs"]
+mod batch_cmd;
 #[path = "shape_terra_cli/common.rs"]
 mod common;
 #[path = "shape_terra_cli/heat_cmd.rs"]
 mod heat_cmd;
+#[path = "shape_terra_cli/index_db.rs"]
+mod index_db;
 #[path = "shape_terra_cli/info.rs"]
 mod info;
 #[path = "shape_terra_cli/params_args.rs"]
@@ -52,6 +57,9 @@ enum Command {
     Recognize(recognize_cmd::RecognizeArgs),
     /// Print every parameter with its default (or the value the flags give) as JSON.
     Params(params_args::ParamsArgs),
+    /// Recognize every mesh under folders, files or patterns into a feature index (SQLite,
+    /// index-v1), in parallel; a rerun skips what is indexed.
+    Batch(batch_cmd::BatchArgs),
 }
 
 fn main() -> ExitCode {
@@ -81,6 +89,7 @@ fn main() -> ExitCode {
         Command::Heat(a) => heat_cmd::run(a, &mut progress),
         Command::Recognize(a) => recognize_cmd::run(a, &mut progress),
         Command::Params(a) => params_args::run(a),
+        Command::Batch(a) => batch_cmd::run(a, cli.quiet),
     };
     drop(progress);
     match result {

@@ -49,6 +49,22 @@ pub enum CliError {
         /// The output path given.
         path: PathBuf,
     },
+    /// The feature index could not be opened, read or written.
+    #[error("{}: {message}", path.display())]
+    Db {
+        /// The database file.
+        path: PathBuf,
+        /// SQLite's message, or what is wrong with the file.
+        message: String,
+    },
+    /// An input path of `batch` is unusable (missing, an unreadable folder, a bad pattern).
+    #[error("{}: {message}", path.display())]
+    Input {
+        /// The path given.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// An output could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {

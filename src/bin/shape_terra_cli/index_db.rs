@@ -1,0 +1,252 @@
+//! The feature index (`shared/spec/index-v1.md`): its schema, opening it, and writing one part
+//! with its features in one transaction.
+//!
+//! The database runs in WAL mode with `synchronous = NORMAL`: a commit is in the log when
+//! `COMMIT` returns, so a killed process (`kill -9`) loses nothing committed and leaves no half
+//! part (SQLite rolls back what was not committed when the database is next opened); a power
+//! cut may lose the last commits, never the database's consistency. Readers (`find`, `similar`,
+//! the batch's own workers checking what is indexed) do not block the writer.
+
+use crate::common::CliError;
+use rusqlite::{Connection, OpenFlags, OptionalExtension, params};
+use shape_terra::Report;
+use std::path::Path;
+use std::time::Duration;
+
+/// The schema of index-v1, exactly as the spec gives it.
+pub const SCHEMA: &str = "
+CREATE TABLE IF NOT EXISTS parts (
+  id        INTEGER PRIMARY KEY,
+  path      TEXT NOT NULL,
+  sha256    TEXT NOT NULL UNIQUE,
+  status    TEXT NOT NULL,
+  error     TEXT,
+  vertices  INTEGER, faces INTEGER,
+  units     TEXT,
+  features  INTEGER,
+  seconds   REAL,
+  report    TEXT
+);
+CREATE TABLE IF NOT EXISTS features (
+  part_id   INTEGER NOT NULL REFERENCES parts(id),
+  feature   INTEGER NOT NULL,
+  kind      TEXT NOT NULL,
+  through   INTEGER NOT NULL,
+  dx REAL, dy REAL, dz REAL,
+  height    REAL,
+  shape     TEXT,
+  area      REAL,
+  dimensions TEXT,
+  confidence REAL,
+  PRIMARY KEY (part_id, feature)
+);
+";
+
+/// The columns each table must have (an older or foreign database is refused, not altered).
+const PARTS_COLUMNS: [&str; 11] = [
+    "id", "path", "sha256", "status", "error", "vertices", "faces", "units", "features", "seconds",
+    "report",
+];
+const FEATURES_COLUMNS: [&str; 12] = [
+    "part_id",
+    "feature",
+    "kind",
+    "through",
+    "dx",
+    "dy",
+    "dz",
+    "height",
+    "shape",
+    "area",
+    "dimensions",
+    "confidence",
+];
+
+/// A database error naming the file.
+pub fn db_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Db {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+fn configure(conn: &Connection, path: &Path) -> Result<(), CliError> {
+    conn.busy_timeout(Duration::from_secs(30))
+        .map_err(|e| db_error(path, e))?;
+    Ok(())
+}
+
+/// Opens (creating it if need be) the index for writing: WAL, the schema, the columns checked.
+pub fn open_write(path: &Path) -> Result<Connection, CliError> {
+    let conn = Connection::open(path).map_err(|e| db_error(path, e))?;
+    configure(&conn, path)?;
+    conn.pragma_update(None, "journal_mode", "WAL")
+        .map_err(|e| db_error(path, e))?;
+    conn.pragma_update(None, "synchronous", "NORMAL")
+        .map_err(|e| db_error(path, e))?;
+    conn.pragma_update(None, "foreign_keys", "ON")
+        .map_err(|e| db_error(path, e))?;
+    conn.execute_batch(SCHEMA).map_err(|e| db_error(path, e))?;
+    check_columns(&conn, path)?;
+    Ok(conn)
+}
+
+/// Opens an existing index for reading.
+pub fn open_read(path: &Path) -> Result<Connection, CliError> {
+    if !path.exists() {
+        return Err(db_error(path, "no such file"));
+    }
+    let conn = Connection::open_with_flags(
+        path,
+        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+    )
+    .map_err(|e| db_error(path, e))?;
+    configure(&conn, path)?;
+    check_columns(&conn, path)?;
+    Ok(conn)
+}
+
+fn check_columns(conn: &Connection, path: &Path) -> Result<(), CliError> {
+    for (table, want) in [
+        ("parts", &PARTS_COLUMNS[..]),
+        ("features", &FEATURES_COLUMNS[..]),
+    ] {
+        let mut stmt = conn
+            .prepare(&format!("SELECT name FROM pragma_table_info('{table}')"))
+            .map_err(|e| db_error(path, e))?;
+        let have: Vec<String> = stmt
+            .query_map([], |r| r.get(0))
+            .and_then(|rows| rows.collect())
+            .map_err(|e| db_error(path, e))?;
+        if have.is_empty() {
+            return Err(db_error(
+                path,
+                format!("not a feature index (index-v1): no table `{table}`"),
+            ));
+        }
+        if let Some(missing) = want.iter().find(|c| !have.iter().any(|h| h == *c)) {
+            return Err(db_error(
+                path,
+                format!(
+                    "not a feature index (index-v1): table `{table}` has no column `{missing}`"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether a part with these bytes is indexed.
+pub fn is_indexed(conn: &Connection, sha256: &str) -> rusqlite::Result<bool> {
+    conn.query_row(
+        "SELECT 1 FROM parts WHERE sha256 = ?1",
+        [sha256],
+        |_| Ok(()),
+    )
+    .optional()
+    .map(|o| o.is_some())
+}
+
+/// What one part gave.
+pub enum Outcome {
+    /// Recognized.
+    Ok(Box<Report>),
+    /// Failed, with its one-line message.
+    Error(String),
+}
+
+/// One part to write.
+pub struct PartRow {
+    /// The path as the index records it.
+    pub path: String,
+    /// Hex SHA-256 of the file's bytes.
+    pub sha256: String,
+    /// Wall time of the recognition.
+    pub seconds: f64,
+    /// The report or the error.
+    pub outcome: Outcome,
+}
+
+/// Writes a part and its features in one transaction. Returns false (and writes nothing) when
+/// a part with the same bytes is already indexed.
+pub fn insert_part(conn: &mut Connection, row: &PartRow) -> rusqlite::Result<bool> {
+    let tx = conn.transaction()?;
+    let inserted = match &row.outcome {
+        Outcome::Error(message) => tx.execute(
+            "INSERT INTO parts (path, sha256, status, error, seconds) VALUES (?1, ?2, 'error', ?3, ?4)
+             ON CONFLICT(sha256) DO NOTHING",
+            params![row.path, row.sha256, message, row.seconds],
+        )?,
+        Outcome::Ok(report) => {
+            let json = serde_json::to_string(report.as_ref()).expect("a report serializes");
+            tx.execute(
+                "INSERT INTO parts (path, sha256, status, vertices, faces, units, features, seconds, report)
+                 VALUES (?1, ?2, 'ok', ?3, ?4, ?5, ?6, ?7, ?8)
+                 ON CONFLICT(sha256) DO NOTHING",
+                params![
+                    row.path,
+                    row.sha256,
+                    report.input.vertices as i64,
+                    report.input.faces as i64,
+                    report.input.units,
+                    report.features.len() as i64,
+                    row.seconds,
+                    json
+                ],
+            )?
+        }
+    };
+    if inserted == 0 {
+        return Ok(false); // the transaction rolls back on drop
+    }
+    if let Outcome::Ok(report) = &row.outcome {
+        let part_id = tx.last_insert_rowid();
+        let mut stmt = tx.prepare(
+            "INSERT INTO features (part_id, feature, kind, through, dx, dy, dz, height, shape, area, dimensions, confidence)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)",
+        )?;
+        for f in &report.features {
+            let dims = serde_json::to_string(&f.cross_section.dimensions).unwrap_or_default();
+            stmt.execute(params![
+                part_id,
+                f.id as i64,
+                f.kind.as_str(),
+                f.through as i64,
+                f.direction[0],
+                f.direction[1],
+                f.direction[2],
+                f.height,
+                f.cross_section.shape,
+                f.cross_section.area,
+                dims,
+                f.confidence
+            ])?;
+        }
+        drop(stmt);
+    }
+    tx.commit()?;
+    Ok(true)
+}
+
+/// Deletes the parts recorded as failed (they have no features), so that a run retries them.
+pub fn delete_errors(conn: &Connection) -> rusqlite::Result<usize> {
+    conn.execute("DELETE FROM parts WHERE status = 'error'", [])
+}
+
+/// The parameters of one part indexed with a report, if any (to warn when a run's differ).
+pub fn indexed_params(
+    conn: &Connection,
+) -> rusqlite::Result<Option<serde_json::Map<String, serde_json::Value>>> {
+    let text: Option<String> = conn
+        .query_row(
+            "SELECT report FROM parts WHERE status = 'ok' AND report IS NOT NULL ORDER BY id LIMIT 1",
+            [],
+            |r| r.get(0),
+        )
+        .optional()?;
+    Ok(text.and_then(|t| {
+        serde_json::from_str::<serde_json::Value>(&t)
+            .ok()
+            .and_then(|v| v.get("params").and_then(|p| p.as_object().cloned()))
+    }))
+}
