@@ -11,6 +11,8 @@
 mod batch_cmd;
 #[path = "shape_terra_cli/common.rs"]
 mod common;
+#[path = "shape_terra_cli/find_cmd.rs"]
+mod find_cmd;
 #[path = "shape_terra_cli/heat_cmd.rs"]
 mod heat_cmd;
 #[path = "shape_terra_cli/index_db.rs"]
@@ -23,6 +25,8 @@ mod params_args;
 mod progress_bars;
 #[path = "shape_terra_cli/recognize_cmd.rs"]
 mod recognize_cmd;
+#[path = "shape_terra_cli/similar_cmd.rs"]
+mod similar_cmd;
 #[path = "shape_terra_cli/spectrum_cmd.rs"]
 mod spectrum_cmd;
 
@@ -60,6 +64,12 @@ enum Command {
     /// Recognize every mesh under folders, files or patterns into a feature index (SQLite,
     /// index-v1), in parallel; a rerun skips what is indexed.
     Batch(batch_cmd::BatchArgs),
+    /// Features of a feature index that answer a question (`--kind pocket --through --radius
+    /// 3.9..4.1 --min-height 20`), as a table or JSON.
+    Find(find_cmd::FindArgs),
+    /// The indexed parts ranked by how alike their features are to a part's (pose, numbering
+    /// and meshing do not count).
+    Similar(similar_cmd::SimilarArgs),
 }
 
 fn main() -> ExitCode {
@@ -90,6 +100,8 @@ fn main() -> ExitCode {
         Command::Recognize(a) => recognize_cmd::run(a, &mut progress),
         Command::Params(a) => params_args::run(a),
         Command::Batch(a) => batch_cmd::run(a, cli.quiet),
+        Command::Find(a) => find_cmd::run(a),
+        Command::Similar(a) => similar_cmd::run(a),
     };
     drop(progress);
     match result {
