@@ -1,4 +1,5 @@
 //! Integration tests, compiled as one binary: one submodule per area.
+mod batch;
 mod cli;
 #[cfg(feature = "cxx-checks")]
 mod cxx_checks;
