@@ -413,7 +413,7 @@ mod tests {
         let r = Signature::from_features(&part()[..2]);
         let d_fewer = a.distance(&r);
         assert!(d_radius > 0.0 && d_radius < 0.05, "{d_radius}");
-        assert!(d_kind >= 1.0 / 3.0 && d_kind <= 1.0, "{d_kind}");
+        assert!((1.0 / 3.0..=1.0).contains(&d_kind), "{d_kind}");
         assert!(d_fewer >= 1.0 / 3.0, "{d_fewer}");
         // Nothing in common.
         let s = Signature::from_features(&[feature(

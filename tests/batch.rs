@@ -556,7 +556,14 @@ fn similar_ranks_a_part_s_rotated_and_remeshed_copies_first() {
     let mesh = shape_terra::read_mesh(&root.join("rotated/rot_pocket_slot.raw.ply")).unwrap();
     let obj = dir.join("again.obj");
     crate::support::write_obj(&mesh, &obj);
-    let out = ok(run(&["similar", p(&db), p(&obj), "--top", "4", "--skip-heat"]));
+    let out = ok(run(&[
+        "similar",
+        p(&db),
+        p(&obj),
+        "--top",
+        "4",
+        "--skip-heat",
+    ]));
     for line in out.lines().skip(1) {
         assert!(line.contains("pocket_slot."), "{out}");
     }
