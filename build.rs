@@ -31,15 +31,16 @@ fn cxx_checks() {
         println!("cargo:rerun-if-changed={f}");
     }
     let cflags = Command::new("pkg-config")
-        .args(["--cflags", "openmesh"])
+        // Eigen: CGAL's region growing fits (Eigen_diagonalize_traits).
+        .args(["--cflags", "openmesh", "eigen3"])
         .output()
         .ok()
         .filter(|o| o.status.success())
         .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
         .unwrap_or_else(|| {
             panic!(
-                "feature cxx-checks needs OpenMesh and CGAL: \
-                 apt-get install -y libopenmesh-dev libcgal-dev pkg-config"
+                "feature cxx-checks needs OpenMesh, CGAL and Eigen: \
+                 apt-get install -y libopenmesh-dev libcgal-dev libeigen3-dev pkg-config"
             )
         });
     let mut build = cxx_build::bridge("tests/cxx_checks.rs");

@@ -18,8 +18,8 @@ if [ -z "${SKIP_INSTALL:-}" ]; then
   SUDO=; [ "$(id -u)" = 0 ] || SUDO=sudo
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq -o DPkg::Lock::Timeout=900 \
-    freecad openscad libopenmesh-dev libcgal-dev pkg-config cmake g++ valgrind \
-    xvfb xauth python3-pytest python3-numpy libgl1 libglx0 libopengl0 libglib2.0-0 \
+    freecad openscad libopenmesh-dev libcgal-dev libeigen3-dev pkg-config cmake g++ \
+    valgrind xvfb xauth python3-pytest python3-numpy libgl1 libglx0 libopengl0 libglib2.0-0 \
     libfontconfig1 libfreetype6 libx11-6 libxcb1 libpng16-16 >/dev/null
   log "install python packages"
   python3 -m pip install --quiet --disable-pip-version-check numpy scipy pymeshlab pytest

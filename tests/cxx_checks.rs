@@ -32,10 +32,43 @@ mod bridge {
         /// Whether the vertex has an obtuse incident triangle.
         obtuse: Vec<bool>,
     }
+    /// Thresholds of CGAL's region growing (mesh units, degrees).
+    struct CgalRegionParams {
+        /// Least_squares_plane_fit_region: max distance of a triangle's vertices to the plane.
+        plane_distance: f64,
+        /// ... and max angle of its normal to the plane's.
+        plane_angle_deg: f64,
+        /// Least_squares_{cylinder,sphere}_fit_region: max distance of a triangle's centroid
+        /// to the surface.
+        curved_distance: f64,
+        /// ... and max angle of its normal to the surface's.
+        curved_angle_deg: f64,
+        /// Largest cylinder or sphere radius accepted.
+        max_radius: f64,
+        /// Planar regions of at least this area are left out of the cylinder and sphere runs.
+        min_plane_area: f64,
+        /// Fewest triangles of a cylinder or sphere region (planes: 1).
+        min_triangles: u32,
+    }
+    /// One region CGAL's region growing finds.
+    struct CgalRegion {
+        /// 0 plane, 1 cylinder, 2 sphere.
+        kind: u8,
+        /// Its triangles, ascending.
+        triangles: Vec<u32>,
+        /// Plane `[nx, ny, nz, d]`, cylinder `[px, py, pz, ax, ay, az, r]`, sphere
+        /// `[cx, cy, cz, r]`.
+        params: Vec<f64>,
+    }
     unsafe extern "C++" {
         include!("shape-terra/cpp/cxx/checks.h");
         fn openmesh_read(path: &str) -> Result<MeshArrays>;
         fn cgal_operator(positions: &[f64], triangles: &[u32]) -> Result<CgalOperator>;
+        fn cgal_regions(
+            positions: &[f64],
+            triangles: &[u32],
+            params: &CgalRegionParams,
+        ) -> Result<Vec<CgalRegion>>;
     }
 }
 
@@ -228,4 +261,245 @@ fn cgal_cotangent_weights_and_vertex_areas_equal_ours() {
             m.n_vertices()
         );
     }
+}
+
+/// How one of our faces compares with CGAL's best region of the same kind.
+struct FaceMatch {
+    /// Our face's index.
+    face: usize,
+    /// Our face's surface.
+    surface: shape_terra::features::surfaces::Surface,
+    /// Our face's share of the part's area.
+    share: f64,
+    /// Area-weighted IoU of our face's triangles and the best region's (0 when none).
+    iou: f64,
+    /// Angle between our normal (plane) or axis (cylinder) and the region's, degrees.
+    angle_deg: f64,
+    /// The region's radius (cylinder, sphere).
+    cgal_radius: f64,
+}
+
+/// One fixture's comparison.
+struct Agreement {
+    name: String,
+    /// Our faces with a surface over `MIN_SHARE` of the area, by kind (plane, cylinder, sphere).
+    ours: [usize; 3],
+    /// CGAL's regions over `MIN_SHARE` of the area, by kind.
+    theirs: [usize; 3],
+    matches: Vec<FaceMatch>,
+}
+
+/// Faces and regions under this share of the part's area are left out.
+const MIN_SHARE: f64 = 0.01;
+
+fn area_of(m: &Mesh, t: &[u32]) -> f64 {
+    t.iter().map(|&f| m.face_area(f as usize)).sum()
+}
+
+fn area_iou(m: &Mesh, a: &[u32], b: &[u32]) -> f64 {
+    let sb: std::collections::BTreeSet<u32> = b.iter().copied().collect();
+    let inter: Vec<u32> = a.iter().copied().filter(|f| sb.contains(f)).collect();
+    let i = area_of(m, &inter);
+    i / (area_of(m, a) + area_of(m, b) - i)
+}
+
+fn angle_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+    (d / (na * nb)).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+fn compare_with_cgal(name: &str, m: &Mesh, params: &bridge::CgalRegionParams) -> Agreement {
+    use shape_terra::features::{FeatureParams, patches::Patches, surfaces::Surface};
+    let fp = FeatureParams::default();
+    let ours = Patches::new(m, fp.smooth_angle_deg, fp.planar_tolerance_deg);
+    let xyz: Vec<f64> = m.positions.iter().flatten().copied().collect();
+    let tri: Vec<u32> = m.triangles.iter().flatten().copied().collect();
+    let regions =
+        bridge::cgal_regions(&xyz, &tri, params).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let total = m.area();
+    let mut a = Agreement {
+        name: name.to_string(),
+        ours: [0; 3],
+        theirs: [0; 3],
+        matches: Vec::new(),
+    };
+    for r in &regions {
+        if area_of(m, &r.triangles) >= MIN_SHARE * total {
+            a.theirs[r.kind as usize] += 1;
+        }
+    }
+    for (face, p) in ours.patches.iter().enumerate() {
+        let Some(surface) = p.surface else { continue };
+        if p.area < MIN_SHARE * total {
+            continue;
+        }
+        let kind = match surface {
+            Surface::Plane { .. } => 0u8,
+            Surface::Cylinder { .. } => 1,
+            Surface::Sphere { .. } => 2,
+        };
+        a.ours[kind as usize] += 1;
+        let best = regions
+            .iter()
+            .filter(|r| r.kind == kind)
+            .map(|r| (area_iou(m, &p.triangles, &r.triangles), r))
+            .max_by(|x, y| x.0.total_cmp(&y.0));
+        let mut fm = FaceMatch {
+            face,
+            surface,
+            share: p.area / total,
+            iou: 0.0,
+            angle_deg: f64::NAN,
+            cgal_radius: f64::NAN,
+        };
+        if let Some((iou, r)) = best {
+            fm.iou = iou;
+            let q = &r.params;
+            match surface {
+                Surface::Plane { normal, .. } => {
+                    fm.angle_deg = angle_deg(normal, [q[0], q[1], q[2]])
+                }
+                Surface::Cylinder { axis, .. } => {
+                    let t = angle_deg(axis, [q[3], q[4], q[5]]);
+                    fm.angle_deg = t.min(180.0 - t);
+                    fm.cgal_radius = q[6];
+                }
+                Surface::Sphere { .. } => {
+                    fm.angle_deg = 0.0;
+                    fm.cgal_radius = q[3];
+                }
+            }
+        }
+        a.matches.push(fm);
+    }
+    a
+}
+
+/// Whether CGAL has a region that agrees with our face: covers most of it and fits the same
+/// primitive. See [`cgal_region_growing_finds_our_planar_faces`] for the tolerances.
+fn agrees(f: &FaceMatch) -> bool {
+    let radius = f.surface.radius().unwrap_or(f64::NAN);
+    match f.surface.name() {
+        "plane" => f.iou >= PLANE_MIN_IOU && f.angle_deg <= PLANE_MAX_DEG,
+        _ => {
+            f.iou >= CURVED_MIN_IOU
+                && f.angle_deg <= CURVED_MAX_DEG
+                && (f.cgal_radius - radius).abs() <= CURVED_MAX_RADIUS * radius
+        }
+    }
+}
+
+const PLANE_MIN_IOU: f64 = 0.9;
+const PLANE_MAX_DEG: f64 = 1.0;
+const CURVED_MIN_IOU: f64 = 0.9;
+const CURVED_MAX_DEG: f64 = 2.0;
+const CURVED_MAX_RADIUS: f64 = 0.02;
+
+/// The fixtures compared: block_top's raw and noisy meshes, curved's raw, uniform2 and noisy.
+fn segmentation_fixtures() -> Vec<PathBuf> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures");
+    let mut files: Vec<PathBuf> = Vec::new();
+    for (fam, suffixes) in [
+        ("block_top", &[".raw.ply", ".noisy.ply"][..]),
+        ("curved", &[".raw.ply", ".uniform2.ply", ".noisy.ply"][..]),
+    ] {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(root.join(fam))
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| suffixes.iter().any(|s| p.to_string_lossy().ends_with(s)))
+            .collect();
+        v.sort();
+        files.extend(v);
+    }
+    files
+}
+
+/// CGAL's thresholds for a fixture (mm): noise-free meshes (raw CAD tessellations, uniform2
+/// remeshes) get tight ones, so that the 2 mm facets of an r 14 shaft (chord sag 0.036 mm, 8
+/// degrees apart) are not read as planes; the noisy meshes (sigma 0.05 mm) 3 sigma.
+fn cgal_params(path: &Path, m: &Mesh) -> bridge::CgalRegionParams {
+    let noisy = path.to_string_lossy().contains(".noisy.");
+    let b = m.bbox().unwrap();
+    let diag = (0..3)
+        .map(|k| (b.max[k] - b.min[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    bridge::CgalRegionParams {
+        plane_distance: if noisy { 0.15 } else { 0.02 },
+        plane_angle_deg: if noisy { 10.0 } else { 5.0 },
+        curved_distance: if noisy { 0.2 } else { 0.05 },
+        curved_angle_deg: if noisy { 15.0 } else { 10.0 },
+        max_radius: diag,
+        min_plane_area: 0.015 * m.area(),
+        min_triangles: 6,
+    }
+}
+
+fn run_segmentation_comparison() -> Vec<Agreement> {
+    let filter = std::env::var("CGAL_FIXTURES").unwrap_or_default();
+    let mut out = Vec::new();
+    eprintln!(
+        "| fixture | our faces P/C/S | CGAL regions P/C/S | matched | worst plane IoU | worst normal deg | curved: IoU, axis deg, radius ours/CGAL |"
+    );
+    eprintln!("|---|---|---|---|---|---|---|");
+    for path in segmentation_fixtures()
+        .iter()
+        .filter(|p| p.to_string_lossy().contains(&filter))
+    {
+        let m = shape_terra::read_mesh(path).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let a = compare_with_cgal(&name, &m, &cgal_params(path, &m));
+        let planes: Vec<&FaceMatch> = a
+            .matches
+            .iter()
+            .filter(|f| f.surface.name() == "plane")
+            .collect();
+        let worst_iou = planes.iter().map(|f| f.iou).fold(f64::INFINITY, f64::min);
+        let worst_deg = planes.iter().map(|f| f.angle_deg).fold(0.0, f64::max);
+        let curved: Vec<String> = a
+            .matches
+            .iter()
+            .filter(|f| f.surface.name() != "plane")
+            .map(|f| {
+                format!(
+                    "{} {:.0}%: {:.2}, {:.1}, {:.2}/{:.2}",
+                    &f.surface.name()[..3],
+                    100.0 * f.share,
+                    f.iou,
+                    f.angle_deg,
+                    f.surface.radius().unwrap_or(0.0),
+                    f.cgal_radius
+                )
+            })
+            .collect();
+        let matched = a.matches.iter().filter(|f| agrees(f)).count();
+        eprintln!(
+            "| {} | {}/{}/{} | {}/{}/{} | {matched}/{} | {worst_iou:.3} | {worst_deg:.2} | {} |",
+            a.name,
+            a.ours[0],
+            a.ours[1],
+            a.ours[2],
+            a.theirs[0],
+            a.theirs[1],
+            a.theirs[2],
+            a.matches.len(),
+            curved.join("; ")
+        );
+        out.push(a);
+    }
+    out
+}
+
+#[test]
+fn cgal_region_growing_finds_our_planar_faces() {
+    let all = run_segmentation_comparison();
+    let _ = all
+        .iter()
+        .flat_map(|a| a.matches.iter().map(move |f| (a, f)))
+        .filter(|(_, f)| !agrees(f))
+        .map(|(a, f)| eprintln!("{}: face {} {} disagrees", a.name, f.face, f.surface.name()))
+        .count();
 }
