@@ -364,4 +364,46 @@ rust::Vec<CgalRegion> cgal_regions(rust::Slice<const double> positions,
     }
     return out;
 }
+
+rust::Vec<double> cgal_cylinder_fit(rust::Slice<const double> positions,
+                                    rust::Slice<const std::uint32_t> triangles,
+                                    rust::Slice<const std::uint32_t> subset) {
+    const SurfaceMesh sm = surface_mesh(positions, triangles);
+    std::vector<Point> centroids;
+    std::vector<Vector> normals;
+    for (auto f : sm.faces()) {
+        std::vector<Point> c;
+        for (auto v : sm.vertices_around_face(sm.halfedge(f))) {
+            c.push_back(sm.point(v));
+        }
+        centroids.push_back(CGAL::centroid(c[0], c[1], c[2]));
+        normals.push_back(CGAL::Polygon_mesh_processing::compute_face_normal(f, sm));
+    }
+    Items members;
+    for (std::uint32_t f : subset) {
+        if (f >= centroids.size()) {
+            throw std::runtime_error("triangle index out of range");
+        }
+        members.push_back(f);
+    }
+    std::mt19937 rng(1);
+    std::shuffle(members.begin(), members.end(), rng);
+    const PointMap point_map = CGAL::make_property_map(static_cast<const Point *>(centroids.data()));
+    const NormalMap normal_map =
+        CGAL::make_property_map(static_cast<const Vector *>(normals.data()));
+    K::Line_3 axis;
+    double radius = 0;
+    rust::Vec<double> out;
+    if (members.size() < 2 ||
+        !SD::internal::cylinder_fit(members, point_map, normal_map, Sqrt(),
+                                    K::Compute_squared_distance_3(), axis, radius)) {
+        return out;
+    }
+    const Vector a = axis.to_vector() / std::sqrt(axis.to_vector().squared_length());
+    const Point p = axis.point();
+    for (double x : {p.x(), p.y(), p.z(), a.x(), a.y(), a.z(), radius}) {
+        out.push_back(x);
+    }
+    return out;
+}
 } // namespace st_cxx

@@ -38,4 +38,11 @@ CgalOperator cgal_operator(rust::Slice<const double> positions,
 rust::Vec<CgalRegion> cgal_regions(rust::Slice<const double> positions,
                                    rust::Slice<const std::uint32_t> triangles,
                                    const CgalRegionParams &params);
+
+// The cylinder CGAL's Least_squares_cylinder_fit_region fits to the given triangles (as points
+// with normals, shuffled with a fixed seed): [px, py, pz, ax, ay, az, r], empty when no pair
+// of their normals is 0.01 apart.
+rust::Vec<double> cgal_cylinder_fit(rust::Slice<const double> positions,
+                                    rust::Slice<const std::uint32_t> triangles,
+                                    rust::Slice<const std::uint32_t> subset);
 } // namespace st_cxx
