@@ -232,42 +232,59 @@ fn face_samples(
 }
 
 /// Fits a cylinder or a sphere to a curved face (`triangles`, with `normals` per triangle of
-/// the mesh); `None` when neither fits (see the module's thresholds).
+/// the mesh, filtered); `None` when neither fits (see the module's thresholds).
+///
+/// The cylinder's axis is tried from the filtered normals and from the triangles' own: the
+/// filter blends a face's normals with a tangent neighbour's (the long triangles of a raw
+/// disk side all touch the dome on it and tilt toward it, and the band was read as a sphere of
+/// radius 20.88 instead of the cylinder of 20, which CGAL's fit on the same triangles gives),
+/// while on a noisy mesh the filtered ones are the steadier. A fit is accepted when the
+/// normals of either kind agree with it.
 pub fn fit_curved(mesh: &Mesh, triangles: &[u32], normals: &[[f64; 3]]) -> Option<Surface> {
     let (verts, tris) = face_samples(mesh, triangles, normals);
     if verts.len() < 6 {
         return None;
     }
-    let area: f64 = tris.iter().map(|t| t.0).sum();
-    if area <= 0.0 {
-        return None;
-    }
-    let mut s = [[0.0; 3]; 3];
-    for &(a, n, _) in &tris {
-        for i in 0..3 {
-            for j in 0..3 {
-                s[i][j] += a * n[i] * n[j] / area;
-            }
-        }
-    }
-    let (vals, vecs) = sym3_eigen(s)?;
+    let own: Vec<Facet> = tris
+        .iter()
+        .zip(triangles)
+        .map(|(&(a, _, c), &f)| (a, mesh.face_normal(f as usize), c))
+        .collect();
+    // Fits are accepted by their distance to the vertices, and the better of two accepted fits
+    // is chosen by the distance to the vertices and the triangles' centroids: a raw
+    // tessellation's band has vertices on its two end circles only, which a sphere through both
+    // fits as well as the cylinder does (the raw dome's disk side, r 20 and 12 high, fits a
+    // sphere of r 20.88 to 4e-7), but its triangles' centroids lie 0.9 mm off that sphere.
+    // (Centroids cannot decide acceptance: on an r 2.5 hole of a 2 mm mesh they lie 0.14 mm,
+    // 5.6% of the radius, inside the cylinder.)
+    let points: Vec<[f64; 3]> = verts
+        .iter()
+        .copied()
+        .chain(tris.iter().map(|t| t.2))
+        .collect();
     let flat = plane_rms(&verts)?;
-    // A cylinder's normals span a plane: the smallest eigenvalue is ~0 (exactly 0 for a
-    // perfect one). 0.02 is a mean |cos| of 0.14 (8 degrees) off the plane.
-    let candidates = [
-        (vals[0] < 0.02)
-            .then(|| fit_cylinder(&verts, vecs[0]))
-            .flatten(),
-        fit_sphere(&verts),
-    ];
+    // A cylinder's normals span a plane: the smallest eigenvalue of their scatter is ~0
+    // (exactly 0 for a perfect one). 0.02 is a mean |cos| of 0.14 (8 degrees) off the plane.
+    let cylinder = |facets: &[Facet]| {
+        let pairs: Vec<(f64, [f64; 3])> = facets.iter().map(|&(a, n, _)| (a, n)).collect();
+        let (axis, _) = extrusion_axis(&pairs)?;
+        let total: f64 = pairs.iter().map(|p| p.0).sum();
+        let off: f64 = pairs
+            .iter()
+            .map(|&(a, n)| a * dot(n, axis).powi(2))
+            .sum::<f64>()
+            / total;
+        (off < 0.02).then(|| fit_cylinder(&verts, axis)).flatten()
+    };
+    let candidates = [cylinder(&tris), cylinder(&own), fit_sphere(&verts)];
     candidates
         .into_iter()
         .flatten()
-        .filter(|surf| accepts(surf, &verts, &tris))
+        .filter(|surf| accepts(surf, &verts, &tris) || accepts(surf, &verts, &own))
         // Model selection: a curved fit must explain the face much better than a plane does
         // (a noisy flat face fits a sphere of radius 350 to its noise, as well as a plane).
         .filter(|surf| rms(surf, &verts) < MAX_RMS_OF_PLANE * flat)
-        .min_by(|a, b| rms(a, &verts).total_cmp(&rms(b, &verts)))
+        .min_by(|a, b| rms(a, &points).total_cmp(&rms(b, &points)))
         .map(|surf| oriented(surf, &tris))
 }
 
