@@ -409,7 +409,14 @@ fn kill_9_at_any_point_then_a_rerun_gives_the_uninterrupted_index() {
         child.kill().unwrap(); // SIGKILL
         let status = child.wait().unwrap();
         assert!(!status.success(), "the run ended before it was killed");
-        if killed.exists() {
+        // Killed before the schema was made, the file may exist with no table yet: that
+        // holds nothing, and the rerun makes the schema.
+        let has_schema = killed.exists()
+            && count(
+                &killed,
+                "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'parts'",
+            ) == 1;
+        if has_schema {
             let n = count(&killed, "SELECT count(*) FROM parts");
             assert!(n < total, "killed after the end ({n} of {total})");
             assert_whole_parts(&killed);
