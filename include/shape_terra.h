@@ -63,8 +63,9 @@ typedef enum {
   ST_ERR_PARSE = 3,
   /**
    * The mesh cannot be analysed: non-finite coordinates, triangle indices out of range, no
-   * triangles, zero area, a non-manifold edge or vertex or an inconsistent orientation where
-   * the refinement needs a manifold (the message names the input's vertex or edge), ...
+   * triangles, zero area, an inconsistent orientation where the refinement needs one (the
+   * message names the input's vertex or edge), ... (Non-manifold vertices and edges are
+   * split, not refused: the report's warnings say so.)
    */
   ST_ERR_INVALID_MESH = 4,
   /**

@@ -44,6 +44,42 @@ pub enum Method {
     Paper,
 }
 
+/// The unit of the mesh's coordinates, and so of every length in the report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Units {
+    /// Millimetres.
+    Mm,
+    /// Centimetres.
+    Cm,
+    /// Metres.
+    M,
+    /// Inches.
+    In,
+}
+
+impl Units {
+    /// The name report-v1 gives it (`input.units`): `"mm"`, `"cm"`, `"m"` or `"in"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Units::Mm => "mm",
+            Units::Cm => "cm",
+            Units::M => "m",
+            Units::In => "in",
+        }
+    }
+
+    /// Millimetres in one unit.
+    pub fn in_mm(self) -> f64 {
+        match self {
+            Units::Mm => 1.0,
+            Units::Cm => 10.0,
+            Units::M => 1000.0,
+            Units::In => 25.4,
+        }
+    }
+}
+
 /// Parameters of the refinement that runs before the heat stages.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
@@ -112,6 +148,11 @@ pub struct Params {
     /// Skip the heat stages (1 to 4): features from the part's faces alone, in milliseconds
     /// instead of seconds. Default false. Ignored by [`Method::Paper`], which needs them.
     pub skip_heat: bool,
+    /// The unit of the mesh's coordinates, reported as `input.units` (every length of the
+    /// report is in it; no stage depends on it, as every tolerance is relative to the part's
+    /// size). `None` (the default) detects it: a part whose bounding-box diagonal is under 1
+    /// is read as metres (with a warning), anything else as millimetres.
+    pub units: Option<Units>,
     /// Only these input vertices are analysed (a user's selection); `None` for all. Not part
     /// of the JSON tree (the report gives its size as `region_vertices`).
     #[serde(skip)]
@@ -134,6 +175,7 @@ impl Default for Params {
             refine: RefineParams::default(),
             method: Method::Rims,
             skip_heat: false,
+            units: None,
             region: None,
         }
     }
@@ -314,6 +356,7 @@ mod tests {
         assert_eq!(m["method"], "rims");
         assert_eq!(m["seed"], 0x5EED);
         assert_eq!(m["region_vertices"], serde_json::Value::Null);
+        assert_eq!(m["units"], serde_json::Value::Null);
         let back: Params = serde_json::from_value(serde_json::to_value(&p).unwrap()).unwrap();
         assert_eq!(back, p);
         // One name a parameter: flattening did not let two stages claim one name.
@@ -350,6 +393,14 @@ mod tests {
             assert!(e.0.contains(named), "{bad}: {e}");
             assert_eq!(p, before, "{bad} changed the parameters");
         }
+        p.set_text("units", "m").unwrap();
+        assert_eq!(p.units, Some(Units::M));
+        assert!(
+            p.set_text("units", "furlong")
+                .unwrap_err()
+                .0
+                .contains("units")
+        );
         p.set_text("refine", "always").unwrap();
         p.set_text("similarity_levels", "[0.8, 0.9]").unwrap();
         assert_eq!(p.refine.mode, Refine::Always);

@@ -204,7 +204,9 @@ pub fn recognize_with_signature(
     let working = working_mesh(mesh, params.region.as_deref())?;
     let (work, to_input) = (&working.mesh, &working.to_input);
     timer.lap("read");
-    let mut warnings = Vec::new();
+    let mut warnings = working.warnings.clone();
+    let (units, units_warning) = units_of(work, params);
+    warnings.extend(units_warning);
     let signature = if params.skip_heat && params.method == Method::Rims {
         warnings.push(
             "the heat stages did not run (skip_heat): each feature's confidence is its rim's \
@@ -272,7 +274,12 @@ pub fn recognize_with_signature(
                 .collect()
         }
     };
-    sort_features(&mut features);
+    for f in features.iter_mut() {
+        f.vertices = working.input_vertices(&f.vertices);
+    }
+    let scale = work.bbox().map_or(1.0, |b| b.diagonal());
+    drop_unmeasured(&mut features, scale, &mut warnings);
+    sort_features(&mut features, scale);
     timer.lap("features");
     let mut in_feature = vec![false; mesh.n_vertices()];
     for f in &features {
@@ -280,12 +287,10 @@ pub fn recognize_with_signature(
             in_feature[v as usize] = true;
         }
     }
-    let leftover = to_input
-        .iter()
-        .copied()
-        .filter(|&v| !in_feature[v as usize])
-        .collect::<std::collections::BTreeSet<u32>>()
+    let leftover = working
+        .input_vertices(to_input)
         .into_iter()
+        .filter(|&v| !in_feature[v as usize])
         .collect();
     if let Some(sig) = &signature {
         for c in sig.components.iter().filter(|c| c.refined) {
@@ -299,6 +304,13 @@ pub fn recognize_with_signature(
                 "the heat stages ran on {what} of a part ({n_heat} vertices for its \
                  {n_part}): each vertex takes the retention of the vertex standing for it; \
                  faces, rims and measures use the part itself"
+            ));
+        }
+        if sig.skipped > 0 {
+            warnings.push(format!(
+                "{} connected components under a thousandth of the part's area carry no heat \
+                 signature (too small to be worth their solve)",
+                sig.skipped
             ));
         }
         for c in sig.components.iter().filter(|c| !c.complete) {
@@ -315,7 +327,7 @@ pub fn recognize_with_signature(
             path: String::new(),
             vertices: mesh.n_vertices(),
             faces: mesh.n_faces(),
-            units: "mm".into(),
+            units: units.name().into(),
         },
         params: params.to_json(),
         features,
@@ -377,12 +389,57 @@ fn to_report_feature(
     }
 }
 
+/// The units of the report: the user's, or detected from the part's size (a bounding-box
+/// diagonal under 1 reads as metres, with a warning: a machined part under 1 mm across is
+/// implausible, one under 1 m is the common case; anything else as millimetres, the CAD
+/// exporters' default, as centimetres and inches cannot be told from millimetres by size).
+fn units_of(work: &Mesh, params: &Params) -> (crate::params::Units, Option<String>) {
+    use crate::params::Units;
+    if let Some(u) = params.units {
+        return (u, None);
+    }
+    let diag = work.bbox().map_or(0.0, |b| b.diagonal());
+    if diag > 0.0 && diag < 1.0 {
+        (
+            Units::M,
+            Some(format!(
+                "units not given: the part's bounding-box diagonal is {diag:.4}, under 1, so its \
+                 coordinates are read as metres (a part under 1 mm across is implausible, one \
+                 under 1 m common); every length in this report is in m (give units to say \
+                 otherwise)"
+            )),
+        )
+    } else {
+        (Units::Mm, None)
+    }
+}
+
+/// Drops a feature whose height is not above 1e-9 of the part's bounding-box diagonal (no
+/// feature at all: a rim whose cap lies in its host), named in `warnings`. No fixture gives
+/// one, in any units; the guard keeps an unforeseen degenerate rim out of the report.
+fn drop_unmeasured(features: &mut Vec<Feature>, scale: f64, warnings: &mut Vec<String>) {
+    features.retain(|f| {
+        let flat = !(f.height > 1e-9 * scale);
+        if flat {
+            warnings.push(format!(
+                "a {} at {:?} was dropped: its height {:e} is not positive at the part's scale",
+                f.kind.as_str(),
+                f.base_point,
+                f.height
+            ));
+        }
+        !flat
+    });
+}
+
 /// Orders features independently of the mesh's numbering (by kind, then base point rounded to
-/// 1e-6 of the coordinates' scale) and numbers them; `parent`, an index into the list as
-/// given, becomes the parent's id.
-fn sort_features(features: &mut [Feature]) {
+/// 1e-6 of `scale`, the part's bounding-box diagonal, so that the order does not depend on the
+/// units) and numbers them; `parent`, an index into the list as given, becomes the parent's
+/// id.
+fn sort_features(features: &mut [Feature], scale: f64) {
+    let unit = 1e-6 * if scale > 0.0 { scale } else { 1.0 };
     let key = |f: &Feature| {
-        let r = |x: f64| (x * 1e6).round() as i64;
+        let r = |x: f64| (x / unit).round() as i64;
         (
             f.kind.as_str(),
             r(f.base_point[0]),
@@ -405,17 +462,41 @@ fn sort_features(features: &mut [Feature]) {
     }
 }
 
-/// The mesh that the stages analyse: the input with degenerate and duplicate triangles
-/// dropped, restricted to the region of interest, unused vertices removed.
+/// The mesh that the stages analyse: the input welded when it is an unwelded soup, with
+/// degenerate and duplicate triangles dropped, restricted to the region of interest, unused
+/// vertices removed, and its non-manifold edges and vertices split
+/// ([`crate::mesh::manifold`]).
 pub struct WorkingMesh {
     /// The mesh analysed.
     pub mesh: Mesh,
-    /// For each vertex of [`Self::mesh`], its index in the input.
+    /// For each vertex of [`Self::mesh`], its index in the input (for a welded vertex, the
+    /// first input vertex of its weld; several working vertices stand for one input vertex
+    /// where a non-manifold vertex was split).
     pub to_input: Vec<u32>,
+    /// For each input vertex, the input vertex standing for it in [`Self::to_input`]: itself,
+    /// or the first vertex of its weld ([`crate::mesh::weld::weld_soup`]).
+    pub representative: Vec<u32>,
     /// Area of the whole input without its degenerate and duplicate triangles (not only the
     /// region's), in square mesh units: the scale of
     /// [`crate::features::FeatureParams::max_area_fraction`].
     pub part_area: f64,
+    /// What was repaired to make the working mesh (a weld, split vertices and edges), for the
+    /// report's `warnings`.
+    pub warnings: Vec<String>,
+}
+
+impl WorkingMesh {
+    /// Every input vertex that `vertices` (input vertices, as [`Self::to_input`] gives them)
+    /// stand for, ascending and without repeats: a welded vertex brings every copy of it.
+    pub fn input_vertices(&self, vertices: &[u32]) -> Vec<u32> {
+        let mut picked = vec![false; self.representative.len()];
+        for &v in vertices {
+            picked[v as usize] = true;
+        }
+        (0..self.representative.len() as u32)
+            .filter(|&v| picked[self.representative[v as usize] as usize])
+            .collect()
+    }
 }
 
 /// Validates `mesh` and builds the [`WorkingMesh`] of `region` (`None`: the whole mesh).
@@ -429,21 +510,75 @@ pub fn working_mesh(mesh: &Mesh, region: Option<&[u32]>) -> Result<WorkingMesh, 
             )));
         }
     }
-    let cleaned = crate::mesh::validate::cleaned(mesh);
-    let mut keep = vec![region.is_none(); mesh.n_vertices()];
-    for &v in region.unwrap_or(&[]) {
-        keep[v as usize] = true;
+    let mut warnings = Vec::new();
+    // An unwelded soup: welded at its coordinates' precision. `base` is the mesh welded (or
+    // the input), `to_base` each input vertex's vertex there, `base_to_input` the first
+    // input vertex of each.
+    let welded = crate::mesh::weld::weld_soup(mesh);
+    let (base, to_base): (std::borrow::Cow<Mesh>, Vec<u32>) = match welded {
+        Some(w) => {
+            warnings.push(w.warning(mesh.n_vertices()));
+            (std::borrow::Cow::Owned(w.mesh), w.map)
+        }
+        None => (
+            std::borrow::Cow::Borrowed(mesh),
+            (0..mesh.n_vertices() as u32).collect(),
+        ),
+    };
+    let mut base_to_input = vec![u32::MAX; base.n_vertices()];
+    for (v, &b) in to_base.iter().enumerate().rev() {
+        base_to_input[b as usize] = v as u32;
     }
-    let (work, to_input) = cleaned.submesh(&keep);
+    let representative: Vec<u32> = to_base.iter().map(|&b| base_to_input[b as usize]).collect();
+    let cleaned = crate::mesh::validate::cleaned(&base);
+    let mut keep = vec![region.is_none(); base.n_vertices()];
+    for &v in region.unwrap_or(&[]) {
+        keep[to_base[v as usize] as usize] = true;
+    }
+    let (work, to_cleaned) = cleaned.submesh(&keep);
     if work.n_faces() == 0 {
         return Err(Error::InvalidParams(
             "the region of interest holds no whole triangle".into(),
         ));
     }
+    let split = crate::mesh::manifold::split_non_manifold(&work);
+    if split.split_edges > 0 {
+        let cut = if split.unpaired > 0 {
+            format!(
+                "; {} of their triangles had no partner of opposite orientation and were cut \
+                 open along them",
+                split.unpaired
+            )
+        } else {
+            String::new()
+        };
+        warnings.push(format!(
+            "{} non-manifold edges (used by more than two triangles) were split for analysis, \
+             the triangles around each paired by orientation, each pair bounding one wedge of \
+             material{cut}",
+            split.split_edges
+        ));
+    }
+    if split.copies > 0 {
+        warnings.push(format!(
+            "{} non-manifold vertices (where the part touches itself, or at the ends of split \
+             edges) were split for analysis into {} copies, one per fan of triangles; results \
+             are reported on the input's vertices",
+            split.split_vertices,
+            split.split_vertices + split.copies
+        ));
+    }
+    let to_input = split
+        .to_original
+        .iter()
+        .map(|&v| base_to_input[to_cleaned[v as usize] as usize])
+        .collect();
     Ok(WorkingMesh {
-        mesh: work,
+        mesh: split.mesh,
         to_input,
+        representative,
         part_area: cleaned.area(),
+        warnings,
     })
 }
 
@@ -482,10 +617,15 @@ pub struct ComponentSignature {
 }
 
 /// What [`heat_signature`] computed, one entry per connected component of at least 4
-/// vertices (smaller ones carry no signature and are left out).
+/// vertices and a thousandth of the mesh's area (smaller ones carry no signature worth its
+/// cost and are left out: each would be refined to thousands of vertices and solved on its
+/// own, a second per stray piece, minutes on a soup).
 pub struct Signature {
     /// The components analysed.
     pub components: Vec<ComponentSignature>,
+    /// Components left out for their size (at least 4 vertices but under a thousandth of
+    /// the mesh's area).
+    pub skipped: usize,
     /// Milliseconds per stage ("refine", "laplacian", "eigen", "heat").
     pub timings_ms: BTreeMap<String, u64>,
 }
@@ -543,10 +683,16 @@ fn components_signature(
     let mut timer = Timer::new();
     let (comp, n_comp) = crate::mesh::components(work);
     let mut components = Vec::new();
+    let total_area = work.area();
+    let mut skipped = 0;
     for c in 0..n_comp as u32 {
         let keep: Vec<bool> = comp.iter().map(|&x| x == c).collect();
         let (part, to_work) = work.submesh(&keep);
         if part.n_vertices() < 4 {
+            continue;
+        }
+        if n_comp > 1 && part.area() < 1e-3 * total_area {
+            skipped += 1;
             continue;
         }
         let refined = refine(&part, params).map_err(|e| Error::Remesh(renumbered(e, &to_work)))?;
@@ -616,6 +762,7 @@ fn components_signature(
     }
     Ok(Signature {
         components,
+        skipped,
         timings_ms: timer.timings,
     })
 }

@@ -948,12 +948,11 @@ fn the_c_programs_run_clean_under_valgrind() {
 }
 
 /// Two icospheres touching at one vertex (input index 41): a non-manifold vertex, which the
-/// refinement before the heat stages cannot take. The paper's method, which needs the heat
-/// stages, stops with a mesh error naming the input's vertex (`Error::Remesh` in Rust,
-/// `ST_ERR_INVALID_MESH` through the C ABI), not a solver failure; the default method, which
-/// needs them only for its confidence, still recognizes the part and says why in a warning.
+/// refinement before the heat stages cannot take. It is split (one copy per fan) before any
+/// stage, so both methods run their heat stages, through Rust and the C ABI alike, the
+/// report says what was split, and every reported vertex is an input vertex.
 #[test]
-fn a_non_manifold_vertex_stops_the_heat_stages_naming_the_input_vertex() {
+fn a_non_manifold_vertex_is_split_and_both_methods_run_their_heat_stages() {
     let a = primitives::icosphere(1.0, 1);
     let p0 = a.positions[0];
     // B: A reflected through its vertex 0 (so B touches A there only), winding reversed.
@@ -974,28 +973,28 @@ fn a_non_manifold_vertex_stops_the_heat_stages_naming_the_input_vertex() {
         positions,
         triangles,
     };
+    let v = shape_terra::mesh::validate(&mesh).unwrap();
+    assert_eq!((v.non_manifold_vertices, v.non_manifold_edges), (1, 0));
     let report = shape_terra::recognize(&mesh, &test_params(), &mut Silent).unwrap();
+    let split = "1 non-manifold vertices (where the part touches itself";
     assert!(
-        report
+        report.warnings.iter().any(|w| w.starts_with(split)),
+        "{:?}",
+        report.warnings
+    );
+    assert!(
+        !report
             .warnings
             .iter()
-            .any(|w| w.contains("heat stages failed") && w.contains("vertex 41")),
+            .any(|w| w.contains("heat stages failed")),
         "{:?}",
         report.warnings
     );
     let mut paper = test_params();
     paper.method = shape_terra::params::Method::Paper;
-    let e = shape_terra::recognize(&mesh, &paper, &mut Silent).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            shape_terra::Error::Remesh(shape_terra::mesh::remesh::RemeshError::NonManifoldVertex {
-                vertex: 41
-            })
-        ),
-        "{e:?}"
-    );
-    assert!(e.is_invalid_mesh());
+    let r = shape_terra::recognize(&mesh, &paper, &mut Silent).expect("the paper's method runs");
+    assert!(r.leftover.iter().all(|&v| (v as usize) < mesh.n_vertices()));
+    assert!(r.leftover.contains(&41) || r.features.iter().any(|f| f.vertices.contains(&41)));
     unsafe {
         let m = c_mesh(&mesh);
         let p = c_params(&test_params());
@@ -1003,10 +1002,12 @@ fn a_non_manifold_vertex_stops_the_heat_stages_naming_the_input_vertex() {
         let mut r = ptr::null_mut();
         assert_eq!(
             st_recognize(m, p, None, ptr::null_mut(), &mut r),
-            st_status::ST_ERR_INVALID_MESH
+            st_status::ST_OK,
+            "{}",
+            last_error()
         );
-        assert!(r.is_null());
-        assert!(last_error().contains("vertex 41"), "{}", last_error());
+        assert!(!r.is_null());
+        st_report_free(r);
         st_params_free(p);
         st_mesh_free(m);
     }

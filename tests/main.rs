@@ -6,4 +6,5 @@ mod ffi;
 mod filtering;
 mod io;
 mod recognize;
+mod robust;
 mod support;

@@ -14,7 +14,7 @@
 //!   `across_corners`);
 //! - six corners, five of +90 and one of -90 degrees: `L` (`width`, `length`, `angle_deg` of its
 //!   bounding rectangle);
-//! - otherwise `polygon` with its `sides` when it has corners, else `other`.
+//! - otherwise `polygon` with its `sides` when it has 3 corners or more, else `other`.
 //!
 //! "Convex" tolerates inward turns of up to 20 degrees (vertex noise). Measured on the fixtures:
 //! these tolerances take the noisy variant's profile accuracy from 87% to 95% with no loss on
@@ -339,7 +339,9 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         dims.insert("angle_deg".into(), angle);
         return out("L", area, dims);
     }
-    if !sharp.is_empty() {
+    // A polygon has at least 3 corners: one or two sharp turns are a rounded outline with
+    // a kink (a scanned pocket's rounded rectangle, a noisy rim), not a 2-gon.
+    if sharp.len() >= 3 {
         dims.insert("sides".into(), sharp.len() as f64);
         return out("polygon", area, dims);
     }

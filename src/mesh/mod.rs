@@ -6,6 +6,7 @@
 
 pub mod adjacency;
 pub mod halfedges;
+pub mod manifold;
 pub mod primitives;
 pub mod remesh;
 pub mod validate;

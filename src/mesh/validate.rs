@@ -53,6 +53,9 @@ pub struct Validation {
     pub boundary_edges: usize,
     /// Edges used by three or more triangles.
     pub non_manifold_edges: usize,
+    /// Vertices whose triangles form more than one fan (the part touches itself at a point;
+    /// the ends of a non-manifold edge are counted there, not here).
+    pub non_manifold_vertices: usize,
     /// Triangles with a repeated corner or zero area (relative to the squared bounding-box
     /// diagonal, below 1e-14).
     pub degenerate_faces: usize,
@@ -84,7 +87,12 @@ impl Validation {
         say(
             self.non_manifold_edges,
             "non-manifold edges",
-            "analysed as is; results near them are unreliable",
+            "split for analysis, the triangles around each paired by orientation",
+        );
+        say(
+            self.non_manifold_vertices,
+            "non-manifold (pinched) vertices",
+            "split for analysis, one copy per fan of triangles",
         );
         say(
             self.boundary_edges,
@@ -145,6 +153,7 @@ pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
         components: n_components,
         boundary_edges: adj.boundary_edges(),
         non_manifold_edges: adj.non_manifold_edges(),
+        non_manifold_vertices: super::manifold::non_manifold(mesh).vertices,
         degenerate_faces: n_degenerate,
         duplicate_faces,
         unused_vertices: used.iter().filter(|&&u| !u).count(),

@@ -346,7 +346,18 @@ mod tests {
             block: 4,
             ..SpectrumParams::default()
         };
-        match smallest_eigenpairs(w.as_ref(), &m, &p, &mut |_| true) {
+        let r = smallest_eigenpairs(w.as_ref(), &m, &p, &mut |_| true);
+        let msg = r.as_ref().err().map(|e| e.to_string()).unwrap_or_default();
+        // The message names the parameters to change as a user sets them.
+        for name in [
+            "eigen_max_restarts",
+            "eigen_subspace",
+            "eigen_block",
+            "--param",
+        ] {
+            assert!(msg.contains(name), "{msg}");
+        }
+        match r {
             Err(SpectrumError::NotConverged {
                 converged,
                 wanted,

@@ -206,15 +206,38 @@ pub struct Spectrum {
     pub info: SolveInfo,
 }
 
+/// The message of [`SpectrumError::NotConverged`]: how many pairs converged (saying so
+/// plainly when none did) and which parameters to change, by the names `--param` and
+/// `st_params_set_json` take.
+fn not_converged(converged: usize, wanted: usize, iterations: usize, worst: f64) -> String {
+    let what = if converged == 0 {
+        format!("no eigenpair converged (0 of {wanted})")
+    } else {
+        format!("only {converged} of {wanted} eigenpairs converged")
+    };
+    if iterations == 0 {
+        // The dense solver: its pairs are exact up to rounding, so a residual above the
+        // tolerance says the operator itself is ill-conditioned.
+        format!(
+            "{what} in the dense solve (worst relative residual {worst:.3e}): \
+             the operator is ill-conditioned (degenerate or non-manifold triangles?); raise \
+             eigen_tol, or refine the mesh (refine=always)"
+        )
+    } else {
+        format!(
+            "{what} after {iterations} restarts (worst relative residual \
+             {worst:.3e}); raise eigen_max_restarts, eigen_subspace (the basis size) or \
+             eigen_block, or lower eigenpairs (each a parameter: --param NAME=VALUE)"
+        )
+    }
+}
+
 /// Why [`smallest_eigenpairs`] failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SpectrumError {
     /// The iteration cap was reached before every wanted pair converged; `partial` holds the
     /// best pairs found (the first `converged` of them meet the tolerance).
-    #[error(
-        "eigensolver did not converge: {converged} of {wanted} eigenpairs after {iterations} \
-         restarts (worst relative residual {worst_residual:.3e}); raise max_iter or subspace"
-    )]
+    #[error("{}", not_converged(*converged, *wanted, *iterations, *worst_residual))]
     NotConverged {
         /// Pairs that met the tolerance.
         converged: usize,
@@ -518,6 +541,18 @@ const MISS_RETRIES: usize = 2;
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn no_converged_pair_is_said_plainly() {
+        let m = super::not_converged(0, 300, 0, 0.5);
+        assert!(m.starts_with("no eigenpair converged (0 of 300)"), "{m}");
+        assert!(m.contains("eigen_tol"), "{m}");
+        let m = super::not_converged(0, 300, 12, 0.5);
+        assert!(m.contains("after 12 restarts"), "{m}");
+        assert!(m.contains("eigen_max_restarts"), "{m}");
+        let m = super::not_converged(7, 300, 200, 0.5);
+        assert!(m.starts_with("only 7 of 300 eigenpairs converged"), "{m}");
+    }
+
     use super::test_support::*;
     use super::*;
     use crate::spectrum::rng::SplitMix;

@@ -557,6 +557,8 @@ def recognize(obj, faces=None, max_length=DEFAULT_MAX_LENGTH, progress=None, can
         raise InputError("recognize needs a document object (got %r)" % (obj,))
     data = mesh_data_of(obj, max_length, progress, cancel)
     region = region_of(data, faces)
+    # FreeCAD's lengths are millimetres whatever the part's size: no guess from the size.
+    params.setdefault("units", "mm")
     p = make_params(region=region, library=library, **params)
     job = Job(data, p, library, progress, cancel)
     job.run()

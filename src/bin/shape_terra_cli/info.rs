@@ -116,6 +116,7 @@ fn text(info: &Info, bbox: shape_terra::mesh::Aabb) -> String {
     );
     line("boundary edges", v.boundary_edges.to_string());
     line("non-manifold edges", v.non_manifold_edges.to_string());
+    line("pinched vertices", v.non_manifold_vertices.to_string());
     line("degenerate faces", v.degenerate_faces.to_string());
     line("duplicate faces", v.duplicate_faces.to_string());
     line("unused vertices", v.unused_vertices.to_string());

@@ -61,6 +61,10 @@ pub struct ParamArgs {
     #[arg(long, value_name = "LENGTH",
           help = with_default("Target edge length of the refinement, in mesh units (1/50 of the bounding box diagonal when chosen from the mesh)", "edge_length"))]
     pub edge_length: Option<f64>,
+    /// Unit of the mesh's coordinates and of every length in the report (`input.units`)
+    /// [default: detected: a bounding-box diagonal under 1 reads as m, with a warning; else mm].
+    #[arg(long, value_name = "UNIT", value_parser = ["mm", "cm", "m", "in"])]
+    pub units: Option<String>,
     /// Build the operator on the mesh as given, without intrinsic Delaunay flips.
     #[arg(long)]
     pub no_intrinsic_delaunay: bool,
@@ -115,6 +119,7 @@ impl ParamArgs {
             ("refine", &self.refine),
             ("mass", &self.mass),
             ("cell", &self.cell),
+            ("units", &self.units),
         ] {
             if let Some(v) = v {
                 put(name, v.clone().into());
