@@ -335,5 +335,38 @@ fn the_command_line_takes_units_and_counts_pinched_vertices() {
     ] {
         assert!(j.get(name).is_some(), "params lacks {name}");
     }
+    // `heat` on a soup: every copy of a welded vertex carries its retention (none is left at
+    // the "not analysed" -1).
+    let soup = root().join("tests/data/two_pockets_boss_soup.obj");
+    let ply = dir.join("soup_heat.ply");
+    let out = std::process::Command::new(bin)
+        .args([
+            "-q",
+            "heat",
+            soup.to_str().unwrap(),
+            "--out",
+            ply.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&ply).unwrap();
+    let body = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    // x y z retention_level retention_value quality, little-endian f32.
+    let levels: Vec<f32> = (0..468)
+        .map(|v| {
+            let at = body + 24 * v + 12;
+            f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap())
+        })
+        .collect();
+    assert!(levels.iter().all(|&l| l >= 0.0), "{levels:?}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -108,6 +108,9 @@ pub fn run(args: &HeatArgs, bars: &mut Bars) -> Result<(), CliError> {
                 rows[work.to_input[w as usize] as usize] = Some((i, c.stand_in[v] as usize));
             }
         }
+        for (v, &r) in work.representative.iter().enumerate() {
+            rows[v] = rows[r as usize];
+        }
         let n_times = params.heat.times().len();
         if rows.iter().any(Option::is_none) && !is_stdout(npy) {
             eprintln!(
@@ -155,6 +158,11 @@ pub fn write_heat_ply(
             level[v as usize] = work_level[w] as f32;
             value[v as usize] = work_value[w] as f32;
         }
+    }
+    // The copies of a welded soup's vertex take its values.
+    for (v, &r) in work.representative.iter().enumerate() {
+        level[v] = level[r as usize];
+        value[v] = value[r as usize];
     }
     let props = [
         Property::Float("retention_level", &level),
