@@ -296,6 +296,19 @@ fn the_command_line_takes_units_and_counts_pinched_vertices() {
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["non_manifold_vertices"], 1);
     assert_eq!(j["non_manifold_edges"], 0);
+    let soup = root().join("tests/data/two_pockets_boss_soup.obj");
+    let out = std::process::Command::new(bin)
+        .args(["info", soup.to_str().unwrap(), "--json", "-"])
+        .output()
+        .unwrap();
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["components"], 156);
+    let said = j["warnings"].as_array().unwrap().iter().any(|w| {
+        let w = w.as_str().unwrap();
+        w.starts_with("not welded")
+            && w.contains("into 80 vertices, 0 boundary edges and 1 components")
+    });
+    assert!(said, "{}", j["warnings"]);
     let out = std::process::Command::new(bin)
         .args(["-q", "recognize", path.to_str().unwrap(), "--json", "-"])
         .args(["--units", "cm", "--skip-heat"])

@@ -62,9 +62,21 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
         path: args.mesh.clone(),
         source: shape_terra::mesh::MeshError::Empty,
     })?;
+    let mut warnings = validation.warnings();
+    if let Some(w) = shape_terra::mesh::weld::weld_soup(&mesh) {
+        warnings.push(format!(
+            "not welded: recognize, heat and spectrum weld it at a tolerance of {:.3e} ({}) into \
+             {} vertices, {} boundary edges and {} components",
+            w.tol,
+            w.resolution,
+            w.mesh.n_vertices(),
+            w.boundary_edges.1,
+            w.components.1
+        ));
+    }
     let info = Info {
         path: args.mesh.display().to_string(),
-        warnings: validation.warnings(),
+        warnings,
         validation,
         area: mesh.area(),
         bbox: serde_json::json!({
