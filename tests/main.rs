@@ -7,4 +7,5 @@ mod ffi;
 mod filtering;
 mod io;
 mod recognize;
+mod robust;
 mod support;

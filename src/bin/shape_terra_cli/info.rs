@@ -62,9 +62,21 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
         path: args.mesh.clone(),
         source: shape_terra::mesh::MeshError::Empty,
     })?;
+    let mut warnings = validation.warnings();
+    if let Some(w) = shape_terra::mesh::weld::weld_soup(&mesh) {
+        warnings.push(format!(
+            "not welded: recognize, heat and spectrum weld it at a tolerance of {:.3e} ({}) into \
+             {} vertices, {} boundary edges and {} components",
+            w.tol,
+            w.resolution,
+            w.mesh.n_vertices(),
+            w.boundary_edges.1,
+            w.components.1
+        ));
+    }
     let info = Info {
         path: args.mesh.display().to_string(),
-        warnings: validation.warnings(),
+        warnings,
         validation,
         area: mesh.area(),
         bbox: serde_json::json!({
@@ -116,6 +128,7 @@ fn text(info: &Info, bbox: shape_terra::mesh::Aabb) -> String {
     );
     line("boundary edges", v.boundary_edges.to_string());
     line("non-manifold edges", v.non_manifold_edges.to_string());
+    line("pinched vertices", v.non_manifold_vertices.to_string());
     line("degenerate faces", v.degenerate_faces.to_string());
     line("duplicate faces", v.duplicate_faces.to_string());
     line("unused vertices", v.unused_vertices.to_string());
