@@ -18,7 +18,7 @@
 use super::patches::{Patches, endpoints};
 use super::profile::{self, area_centroid};
 use super::rims::{
-    DRAFT_DEG, Loop, Region, RimFeature, canonical, cap_height, lift, perimeter, plane_points,
+    Loop, Region, RimFeature, canonical, cap_height, lift, perimeter, plane_points, reported_draft,
     rim_agreement, through_partner,
 };
 use super::section::{self, FeatureShape, cap_measures};
@@ -165,13 +165,7 @@ pub(super) fn feature(
         height,
         base_point,
         profile,
-        draft_deg: walls.as_ref().map(|w| {
-            if w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg) {
-                w.draft_deg
-            } else {
-                0.0
-            }
-        }),
+        draft_deg: walls.as_ref().map(reported_draft),
         // The blend reading compares the rim's polygon with the sections, which needs a
         // planar rim: not reported on curved hosts.
         blends: None,

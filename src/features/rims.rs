@@ -286,13 +286,7 @@ pub fn find(
             height,
             base_point,
             profile,
-            draft_deg: walls.as_ref().map(|w| {
-                if w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg) {
-                    w.draft_deg
-                } else {
-                    0.0
-                }
-            }),
+            draft_deg: walls.as_ref().map(reported_draft),
             blends: walls.map(|w| w.blends),
             outline,
             vertices,
@@ -462,6 +456,16 @@ pub(super) fn wall_profile(
         dimensions,
         centroid: [0.5 * (a2[0] + b2[0]), 0.5 * (a2[1] + b2[1])],
     })
+}
+
+/// The draft a feature reports from its walls: the measured one when above [`DRAFT_DEG`] and
+/// what the sections resolve, else 0 (straight walls).
+pub(super) fn reported_draft(w: &section::Walls) -> f64 {
+    if w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg) {
+        w.draft_deg
+    } else {
+        0.0
+    }
 }
 
 /// A draft below this many degrees (or below what the sections resolve, see
