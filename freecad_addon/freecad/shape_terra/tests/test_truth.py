@@ -133,9 +133,8 @@ class TruthTest(unittest.TestCase):
     def test_truth_every_uniform2_mesh(self):
         """Every fixture of the uniform2 variant (the add-on's own 2 mm tessellation), through
         the document layer: read as a Mesh feature, recognized, objects compared (curved hosts
-        included). The families of truth.BASELINE_FAMILIES are left out: their features are all
-        found (scripts/test.sh's recognition floor holds them), but some of their profiles are
-        not yet right and this test compares profiles too; scripts/eval.py measures them."""
+        and the realistic parts included). The families of truth.BASELINE_FAMILIES (none now)
+        would be left out: the place to name a family the recognizer is not yet held to."""
         tio = util.truth_io()
         truths = [t for t in tio.iter_truths(util.fixtures_dir(), variant="uniform2")
                   if t["family"] not in tio.BASELINE_FAMILIES]
