@@ -62,14 +62,11 @@ pub(super) fn feature(
     // A feature stands off its host by more than the host's own noise: on a noisy dome, a
     // triangle or two tilted past the smooth angle leave a loop of 3 edges around a bump of
     // 0.1 mm (the planar faces rejoin such bumps, see `patches`).
-    let host_rms = {
-        let vs = mesh.vertices_of(&patches.patches[l.patch as usize].triangles);
-        (vs.iter()
-            .map(|&v| host.signed_distance(mesh.positions[v as usize]).powi(2))
-            .sum::<f64>()
-            / vs.len().max(1) as f64)
-            .sqrt()
-    };
+    let host_rms = super::surfaces::rms_of_triangles(
+        &host,
+        mesh,
+        &patches.patches[l.patch as usize].triangles,
+    );
     // The extent along the host's normal, not the distance off the host: the walls of a
     // through hole in a raw tessellation have no vertex but its two rims', all on the host.
     let along_n = vertices.iter().map(|&v| dot(n, mesh.positions[v as usize]));

@@ -11,7 +11,7 @@
 //! the face become faces of their own; what is left stays one face.
 
 use super::patches::{Halfedges, NO_TWIN};
-use super::surfaces::{Surface, fit_curved};
+use super::surfaces::{Surface, fit_curved, rms_of_triangles};
 use crate::geom::dot;
 use crate::mesh::Mesh;
 
@@ -92,16 +92,9 @@ pub fn split(
             let Some(mut surf) = fit_curved(mesh, &region, normals) else {
                 continue;
             };
-            let rms = |s: &Surface, r: &[u32]| {
-                let vs = mesh.vertices_of(r);
-                (vs.iter()
-                    .map(|&v| s.signed_distance(mesh.positions[v as usize]).powi(2))
-                    .sum::<f64>()
-                    / vs.len().max(1) as f64)
-                    .sqrt()
-            };
             let tol_of = |s: &Surface, r: &[u32]| {
-                (DISTANCE_FRACTION * s.radius().unwrap_or(0.0)).max(3.0 * rms(s, r))
+                (DISTANCE_FRACTION * s.radius().unwrap_or(0.0))
+                    .max(3.0 * rms_of_triangles(s, mesh, r))
             };
             let mut tol = tol_of(&surf, &region);
             let mut refit_at = 2 * region.len();

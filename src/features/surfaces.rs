@@ -308,8 +308,22 @@ fn plane_rms(verts: &[[f64; 3]]) -> Option<f64> {
     Some(vals[0].max(0.0).sqrt())
 }
 
-/// RMS distance of `verts` to `surf`.
+/// RMS distance to `surf` of the vertices of `triangles` (each once): a face's noise about its
+/// fitted surface.
+pub fn rms_of_triangles(surf: &Surface, mesh: &Mesh, triangles: &[u32]) -> f64 {
+    let points: Vec<[f64; 3]> = mesh
+        .vertices_of(triangles)
+        .iter()
+        .map(|&v| mesh.positions[v as usize])
+        .collect();
+    rms(surf, &points)
+}
+
+/// RMS distance of `verts` to `surf` (0 for none).
 fn rms(surf: &Surface, verts: &[[f64; 3]]) -> f64 {
+    if verts.is_empty() {
+        return 0.0;
+    }
     (verts
         .iter()
         .map(|&p| surf.signed_distance(p).powi(2))
