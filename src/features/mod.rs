@@ -70,37 +70,22 @@ pub fn axis_by_centroids(points: &[[f64; 3]]) -> Option<[f64; 3]> {
     if points.len() < 2 {
         return None;
     }
-    let n = points.len() as f64;
-    let mut c = [0.0; 3];
-    for p in points {
-        for k in 0..3 {
-            c[k] += p[k] / n;
-        }
-    }
+    let c = crate::geom::mean(points);
     // Principal direction of the 3 x 3 scatter matrix = first right singular vector.
-    let mut s = faer::Mat::<f64>::zeros(3, 3);
+    let mut s = [[0.0; 3]; 3];
     for p in points {
         let d = sub(*p, c);
         for i in 0..3 {
             for j in 0..3 {
-                s[(i, j)] += d[i] * d[j];
+                s[i][j] += d[i] * d[j];
             }
         }
     }
-    let eig = s.self_adjoint_eigen(faer::Side::Lower).ok()?;
-    let vals = eig.S();
-    let vecs = eig.U();
-    let (mut best, mut bv) = (0, f64::MIN);
-    for i in 0..3 {
-        if vals[i] > bv {
-            bv = vals[i];
-            best = i;
-        }
-    }
-    if bv <= 0.0 {
+    let (vals, vecs) = surfaces::sym3_eigen(s)?;
+    if vals[2] <= 0.0 {
         return None;
     }
-    let mut a = normalize([vecs[(0, best)], vecs[(1, best)], vecs[(2, best)]]);
+    let mut a = normalize(vecs[2]);
     let span = sub(points[points.len() - 1], points[0]);
     if dot(a, span) < 0.0 {
         a = [-a[0], -a[1], -a[2]];
