@@ -266,6 +266,9 @@ def main():
             if len(m) != len(t["features"]) or len(m) != len(rep["features"]):
                 print(f"  {mesh}: {len(t['features'])} true, {len(rep['features'])} reported, {len(m)} matched")
             for tf, rf, _ in m:
+                if rf["cross_section"]["shape"] != tf["profile"]["shape"]:
+                    print(f"  {mesh}: feature {tf['id']}: profile {tf['profile']['shape']} reported "
+                          f"{rf['cross_section']['shape']} {rf['cross_section'].get('dimensions')}")
                 if is_soft(tf) or rf.get("blends") or rf.get("draft_deg"):
                     print(f"  {mesh}: feature {tf['id']}: blends {tf.get('blends')} reported "
                           f"{rf.get('blends')}, draft {tf.get('draft_deg')} reported {rf.get('draft_deg')}")

@@ -266,6 +266,10 @@ fn corners(p: &[[f64; 2]], turns: &[f64]) -> Vec<f64> {
 /// Vertices of one bend lie closer than this fraction of the perimeter (see [`corners`]).
 const BEND_GAP: f64 = 0.04;
 
+/// An outline whose corners (see [`corners`]) turn by more than this fraction of 360 degrees
+/// is a polygon, whatever its vertices fit (see [`classify`]).
+const CORNER_SHARE: f64 = 0.85;
+
 /// The polygon without the vertices that end a segment shorter than a quarter of the median
 /// segment: on a noisy scan such a segment's direction is mostly noise, and its turn would read
 /// as a corner.
@@ -318,9 +322,17 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         dimensions: dims,
         centroid,
     };
+    // Whether the outline's turning is held by its corners: a polygon with rounded corners
+    // turns (nearly) all of its 360 degrees there and runs straight between them. Such an
+    // outline is not a circle even when its vertices fit one: a scan's section of a hexagon
+    // boss (circumradius 9) has 18 vertices, three at each rounded corner and none along the
+    // flats, and they fit a circle to 1.3% RMS. A circle's turning is spread along it: where
+    // noise groups its turns into a few bends, those held 50% of the 360 degrees on the scans.
+    let corner_turn: f64 = sharp.iter().sum::<f64>().abs();
+    let turning_at_corners = sharp.len() >= 3 && corner_turn > CORNER_SHARE * 2.0 * PI;
     // A circle: the vertices fit one to 2% of its radius in the mean and 6% at worst
     // (inscribed polygons fit exactly; the slack is for vertex noise of 0.05 mm on a 4 mm hole).
-    if n >= 8 && max_turn < 40.0 {
+    if n >= 8 && max_turn < 40.0 && !turning_at_corners {
         if let Some((c, r)) = fit_circle(&p) {
             let devs: Vec<f64> = p
                 .iter()
@@ -491,6 +503,43 @@ mod tests {
         assert_eq!(pr.shape, "rectangle", "{:?}", pr.dimensions);
         assert!((pr.dimensions["length"] - w).abs() < 0.05);
         assert!((pr.dimensions["width"] - h).abs() < 0.05);
+    }
+
+    /// A hexagon (circumradius 9) whose corners a scan rounded (radius 1), sampled the way
+    /// the scan's mid-height section samples it: three vertices on each corner's arc and none
+    /// along the flats. The vertices fit a circle to 1.5% RMS, but the turning is all at six
+    /// 60-degree corners: a hexagon, as is a regular octagon (eight 45-degree corners) sampled
+    /// the same way; a 24-gon circle with a wobble of 2% stays a circle.
+    #[test]
+    fn rounded_polygons_sampled_at_their_corners_are_not_circles() {
+        let rounded = |sides: usize, circumradius: f64, r: f64| -> Vec<[f64; 2]> {
+            let half = PI / sides as f64; // half the exterior turn at a corner
+            // The corner arc's centre lies r / cos(half) inside the polygon's corner.
+            let centre_at = circumradius - r / half.cos();
+            let mut p = Vec::new();
+            for k in 0..sides {
+                let a = 2.0 * PI * k as f64 / sides as f64;
+                let c = [centre_at * a.cos(), centre_at * a.sin()];
+                for j in [-1.0, 0.0, 1.0] {
+                    let b = a + j * half;
+                    p.push([c[0] + r * b.cos(), c[1] + r * b.sin()]);
+                }
+            }
+            p
+        };
+        let hex = classify(&rounded(6, 9.0, 1.0));
+        assert_eq!(hex.shape, "hexagon", "{:?}", hex.dimensions);
+        let oct = classify(&rounded(8, 6.0, 0.8));
+        assert_eq!(oct.shape, "polygon", "{:?}", oct.dimensions);
+        assert_eq!(oct.dimensions["sides"], 8.0);
+        let circle: Vec<[f64; 2]> = (0..24)
+            .map(|i| {
+                let a = 2.0 * PI * i as f64 / 24.0;
+                let r = 5.0 * (1.0 + if i % 3 == 0 { 0.02 } else { -0.01 });
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect();
+        assert_eq!(classify(&circle).shape, "circle");
     }
 
     #[test]
