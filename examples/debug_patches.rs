@@ -38,7 +38,29 @@ fn main() {
             l.normal.map(|x| (x * 1000.0).round() / 1000.0)
         );
     }
-    for f in rims::find(&m, &p, &fp, m.area()) {
+    let found = rims::find(&m, &p, &fp, m.area());
+    let regions = shape_terra::features::ambiguity::unexplained_regions(&m, &p, &found);
+    let edge = shape_terra::mesh::adjacency::EdgeLengths::of(&m).median();
+    let ap = shape_terra::features::ambiguity::AmbiguityParams::default();
+    let open =
+        shape_terra::features::ambiguity::open_regions(&regions, &ap, edge, m.area()).count();
+    println!(
+        "unexplained: {} regions, {} open, {:.3}% of the area",
+        regions.len(),
+        open,
+        100.0 * regions.iter().map(|r| r.area).sum::<f64>() / m.area()
+    );
+    for r in regions.iter().take(4) {
+        println!(
+            "unexplained region: {} triangles, area {:.2} ({:.3}% of the part), thickness {:.2} = {:.2} edges",
+            r.triangles.len(),
+            r.area,
+            100.0 * r.area / m.area(),
+            r.thickness,
+            r.thickness / edge
+        );
+    }
+    for f in found {
         println!(
             "{:?} through {} height {:.4} profile {} ({} vertices) on face {} direction {:?}",
             f.kind,

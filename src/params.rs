@@ -44,6 +44,24 @@ pub enum Method {
     Paper,
 }
 
+/// When the rims method runs the heat stages (1 to 4). The paper's method always runs them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeatStages {
+    /// Only where the part's geometry leaves its features open: surface that no fitted face
+    /// and no recognized feature explains, wider than a blend strip
+    /// ([`crate::features::ambiguity`]). The default: on every fixture, scans included, no
+    /// such surface exists, the heat stages could only confirm the rims (the README's
+    /// ablation table: the same features and measures with and without them) and cost 98%
+    /// of the run.
+    #[default]
+    Auto,
+    /// On every part (each feature's confidence then includes the heat islands' support).
+    Always,
+    /// Never (as `skip_heat`).
+    Never,
+}
+
 /// The unit of the mesh's coordinates, and so of every length in the report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -147,7 +165,10 @@ pub struct Params {
     pub method: Method,
     /// Skip the heat stages (1 to 4): features from the part's faces alone, in milliseconds
     /// instead of seconds. Default false. Ignored by [`Method::Paper`], which needs them.
+    /// True is [`HeatStages::Never`], whatever `heat_stages` says.
     pub skip_heat: bool,
+    /// When the rims method runs the heat stages. Default [`HeatStages::Auto`].
+    pub heat_stages: HeatStages,
     /// The unit of the mesh's coordinates, reported as `input.units` (every length of the
     /// report is in it; no stage depends on it, as every tolerance is relative to the part's
     /// size). `None` (the default) detects it: a part whose bounding-box diagonal is under 1
@@ -175,6 +196,7 @@ impl Default for Params {
             refine: RefineParams::default(),
             method: Method::Rims,
             skip_heat: false,
+            heat_stages: HeatStages::Auto,
             units: None,
             region: None,
         }
@@ -234,6 +256,14 @@ impl Params {
             ("min_cold_contrast", f.min_cold_contrast),
             ("min_cold_fraction", f.min_cold_fraction),
             ("max_area_fraction", self.features.max_area_fraction),
+            (
+                "open_min_thickness_edges",
+                self.features.ambiguity.min_thickness,
+            ),
+            (
+                "open_min_area_fraction",
+                self.features.ambiguity.min_area_fraction,
+            ),
         ] {
             if !(x >= 0.0 && x.is_finite()) {
                 return bad(format!("{name} must be a non-negative number (got {x})"));
@@ -354,6 +384,7 @@ mod tests {
         assert_eq!(m["similarity"], 0.85);
         assert_eq!(m["refine"], "auto");
         assert_eq!(m["method"], "rims");
+        assert_eq!(m["heat_stages"], "auto");
         assert_eq!(m["seed"], 0x5EED);
         assert_eq!(m["region_vertices"], serde_json::Value::Null);
         assert_eq!(m["units"], serde_json::Value::Null);

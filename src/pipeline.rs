@@ -5,20 +5,20 @@
 //! The parameters are the tree of [`crate::params`]: each stage takes its own part of it.
 
 use crate::features::patches::Patches;
-use crate::features::{centroid, rims};
+use crate::features::{ambiguity, centroid, rims};
 use crate::filtering::filter;
 use crate::heat::{HeatError, Retention, retention};
 use crate::io::{ReadError, ReadOptions};
 use crate::laplacian::{Operator, OperatorError};
 use crate::mesh::remesh::{RemeshError, Remeshed};
 use crate::mesh::{Mesh, MeshError};
-use crate::report::{CrossSection, Feature, InputInfo, Report, SCHEMA};
+use crate::report::{CrossSection, Feature, FeatureKind, InputInfo, Report, SCHEMA};
 use crate::spectrum::{Spectrum, SpectrumError, smallest_eigenpairs};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-pub use crate::params::{Method, ParamError, Params, Refine, RefineParams};
+pub use crate::params::{HeatStages, Method, ParamError, Params, Refine, RefineParams};
 
 /// Why a recognition failed. Each variant keeps the stage's own error, so a host can tell a
 /// non-manifold input ([`Error::Remesh`], [`Error::Mesh`]) from a solver failure
@@ -207,12 +207,51 @@ pub fn recognize_with_signature(
     let mut warnings = working.warnings.clone();
     let (units, units_warning) = units_of(work, params);
     warnings.extend(units_warning);
-    let signature = if params.skip_heat && params.method == Method::Rims {
-        warnings.push(
-            "the heat stages did not run (skip_heat): each feature's confidence is its rim's \
-             agreement alone"
+    // The rims method reads the part's faces first: whether the heat stages can change its
+    // answer depends on what the faces leave open.
+    let rim_features = (params.method == Method::Rims).then(|| {
+        let fp = &params.features;
+        let patches = Patches::new(work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
+        let found = rims::find(work, &patches, fp, working.part_area);
+        let regions = ambiguity::unexplained_regions(work, &patches, &found);
+        let edge = crate::mesh::adjacency::EdgeLengths::of(work).median();
+        let open: Vec<ambiguity::Region> =
+            ambiguity::open_regions(&regions, &fp.ambiguity, edge, working.part_area)
+                .cloned()
+                .collect();
+        let unexplained: f64 = regions.iter().map(|r| r.area).sum();
+        (found, open, unexplained, patches)
+    });
+    timer.lap("features");
+    let stages = if params.skip_heat {
+        HeatStages::Never
+    } else {
+        params.heat_stages
+    };
+    let skip_reason = match (&rim_features, stages) {
+        (None, _) | (Some(_), HeatStages::Always) => None,
+        (Some(_), HeatStages::Never) => Some(
+            "the heat stages did not run (skip_heat or heat_stages never): each feature's \
+             confidence is its rim's agreement alone"
                 .to_string(),
-        );
+        ),
+        (Some((_, open, unexplained, _)), HeatStages::Auto) => open.is_empty().then(|| {
+            let share = 100.0 * unexplained / working.part_area.max(f64::MIN_POSITIVE);
+            let rest = if share >= 0.005 {
+                format!(", but for {share:.2}% of its area in strips too narrow to hold one")
+            } else {
+                String::new()
+            };
+            format!(
+                "the heat stages did not run (heat_stages auto): every triangle of the part \
+                 lies on a fitted plane, cylinder or sphere or in a recognized feature{rest}, \
+                 so they could not change the features; each feature's confidence is its \
+                 rim's agreement alone (heat_stages always runs them)"
+            )
+        }),
+    };
+    let signature = if let Some(reason) = skip_reason {
+        warnings.push(reason);
         None
     } else {
         match heat_signature(&working, params, Upto::Retention, progress) {
@@ -254,15 +293,35 @@ pub fn recognize_with_signature(
     }
     let mut features: Vec<Feature> = match params.method {
         Method::Rims => {
-            let fp = &params.features;
-            let patches = Patches::new(work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
-            rims::find(work, &patches, fp, working.part_area)
+            let (found, open, _, patches) = rim_features.expect("the rims method read its faces");
+            let mut out: Vec<Feature> = found
                 .into_iter()
                 .map(|f| {
                     let support = heat.as_ref().map(|h| h.support(&f.vertices));
                     to_report_feature(work, f, support, to_input)
                 })
-                .collect()
+                .collect();
+            // Surface the faces leave open: the heat islands propose, the region measures.
+            if let (Some(sig), false) = (&signature, open.is_empty()) {
+                let (_, retention) = sig.per_working_vertex(work.n_vertices());
+                for region in &open {
+                    if let Some(f) = ambiguity::propose(work, &patches, region, &retention) {
+                        warnings.push(format!(
+                            "a {} was found by the heat signature on surface no fitted face or \
+                             rim explains (its retention differs from its rim's by {:.0}%); \
+                             its direction is the normal of the plane through its rim, its \
+                             height the surface's extent from that plane",
+                            match f.kind {
+                                FeatureKind::Protrusion => "protrusion",
+                                FeatureKind::Pocket => "pocket",
+                            },
+                            100.0 * f.contrast,
+                        ));
+                        out.push(open_report_feature(work, f, to_input));
+                    }
+                }
+            }
+            out
         }
         Method::Paper => {
             let h = heat
@@ -340,6 +399,40 @@ pub fn recognize_with_signature(
         working,
         signature,
     })
+}
+
+/// A feature on open surface ([`ambiguity::propose`]) as a report feature over the input's
+/// vertices.
+fn open_report_feature(work: &Mesh, f: ambiguity::OpenFeature, to_input: &[u32]) -> Feature {
+    let mut vertices: Vec<u32> = f.vertices.iter().map(|&v| to_input[v as usize]).collect();
+    vertices.sort_unstable();
+    Feature {
+        id: 0,
+        kind: f.kind,
+        through: false,
+        direction: f.direction,
+        height: f.height,
+        centroid: centroid(work, &f.vertices),
+        base_point: f.base_point,
+        cross_section: CrossSection {
+            shape: f.profile.shape.to_string(),
+            area: f.profile.area,
+            dimensions: f.profile.dimensions,
+            outline: f.outline,
+        },
+        vertices,
+        // The heat contrast that proposed it, over twice the least one that would (so 0.5 at
+        // the threshold, 1 from twice it).
+        confidence: (f.contrast / (2.0 * ambiguity::MIN_HEAT_CONTRAST)).clamp(0.0, 1.0),
+        host: Some(crate::report::Host {
+            shape: "plane".into(),
+            axis: None,
+            radius: None,
+        }),
+        draft_deg: None,
+        blends: None,
+        parent: None,
+    }
 }
 
 /// A rim feature of the working mesh as a report feature over the input's vertices.

@@ -1,8 +1,8 @@
 //! Recognition against the fixtures' truth (FreeCAD- and OpenSCAD-made parts), and its
 //! invariance under rigid motion, uniform scale and renumbering.
 
-use shape_terra::pipeline::{Params, Silent, recognize};
-use shape_terra::report::Report;
+use shape_terra::pipeline::{HeatStages, Params, Silent, recognize};
+use shape_terra::report::{FeatureKind, Report};
 use shape_terra::{Mesh, read_mesh};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -195,7 +195,9 @@ fn the_full_method_with_heat_agrees_on_a_block_with_two_pockets_and_a_boss() {
     let dir = fixtures().join("combo");
     let m = read_mesh(&dir.join("two_pockets_boss.uniform2.ply")).unwrap();
     let t = truth(&dir.join("two_pockets_boss.uniform2.truth.json"));
-    let r = recognize(&m, &Params::default(), &mut Silent).unwrap();
+    let mut params = Params::default();
+    params.heat_stages = HeatStages::Always;
+    let r = recognize(&m, &params, &mut Silent).unwrap();
     assert_eq!(assert_matches(&r, &t, "two_pockets_boss with heat"), 3);
     for key in ["laplacian", "eigen", "heat", "cluster", "features"] {
         assert!(r.timings_ms.contains_key(key), "no timing for {key}");
@@ -226,7 +228,8 @@ fn a_fine_part_gets_its_heat_stages_on_a_proxy_and_the_same_features() {
     let t = truth(&dir.join("two_pockets_boss.uniform2.truth.json"));
     let mut proxy = Params::default();
     proxy.refine.max_vertices = 1500;
-    let mut full = Params::default();
+    proxy.heat_stages = HeatStages::Always;
+    let mut full = proxy.clone();
     full.refine.max_vertices = 0;
     let a = recognize_with_signature(&m, &proxy, &mut Silent).unwrap();
     let b = recognize(&m, &full, &mut Silent).unwrap();
@@ -558,4 +561,139 @@ fn features_on_shafts_and_domes_are_recognized_with_their_own_axes() {
     }
     // Profiles (circle, slot) are read from the mid-height section: all of them.
     assert_eq!(n, 18);
+}
+
+/// With `heat_stages` auto (the default), a part whose faces explain every triangle gets no
+/// heat stages, says so, and has the features and measures of a run with them (`always`); a
+/// 2 mm part and a scan (whose rounded edges no primitive fits, in strips too narrow to hold a
+/// feature).
+#[test]
+fn heat_stages_auto_skips_them_where_the_faces_explain_the_part() {
+    let dir = fixtures().join("combo");
+    for name in ["two_pockets_boss.uniform2", "two_pockets_boss.scan"] {
+        let m = read_mesh(&dir.join(format!("{name}.ply"))).unwrap();
+        let t = truth(&dir.join(format!("{name}.truth.json")));
+        let auto = recognize(&m, &Params::default(), &mut Silent).unwrap();
+        let mut always = Params::default();
+        always.heat_stages = HeatStages::Always;
+        let heat = recognize(&m, &always, &mut Silent).unwrap();
+        if name.ends_with("uniform2") {
+            assert_eq!(assert_matches(&auto, &t, name), 3);
+        } else {
+            assert_eq!(auto.features.len(), t["features"].as_array().unwrap().len());
+        }
+        assert!(
+            !auto.timings_ms.contains_key("eigen"),
+            "{:?}",
+            auto.timings_ms
+        );
+        assert!(
+            heat.timings_ms.contains_key("eigen"),
+            "{:?}",
+            heat.timings_ms
+        );
+        assert!(
+            auto.warnings
+                .iter()
+                .any(|w| w.contains("heat stages did not run (heat_stages auto)")),
+            "{:?}",
+            auto.warnings
+        );
+        assert_eq!(auto.features.len(), heat.features.len());
+        for (a, h) in auto.features.iter().zip(&heat.features) {
+            assert_eq!((a.kind, &a.vertices), (h.kind, &h.vertices), "{name}");
+            assert_eq!(a.height, h.height, "{name}");
+            assert_eq!(a.direction, h.direction, "{name}");
+            assert_eq!(a.cross_section.shape, h.cross_section.shape, "{name}");
+        }
+    }
+}
+
+/// A smooth bump (a Gaussian, 8 high, sigma 6) on the flat top of a 60 x 60 x 10 slab of 1 mm
+/// cells: no plane, cylinder or sphere fits the bump, but the flat top around it bounds it with
+/// a rim, so the rims find it and the heat stages do not run (auto). Its height is the extent
+/// of its surface (the flat fragments at its foot are no cap: they read 0.23 before), its
+/// mid-height section the circle of radius sigma sqrt(2 ln 2).
+#[test]
+fn a_smooth_bump_on_a_flat_top_is_found_by_its_rim() {
+    let bump = |x: f64, y: f64| {
+        let r2 = (x - 30.0).powi(2) + (y - 30.0).powi(2);
+        10.0 + 8.0 * (-r2 / (2.0 * 36.0)).exp()
+    };
+    let m = crate::support::height_field_slab(60.0, 60, 0.0, bump);
+    assert!(m.signed_volume() > 0.0);
+    let r = recognize(&m, &Params::default(), &mut Silent).unwrap();
+    assert!(!r.timings_ms.contains_key("eigen"), "{:?}", r.timings_ms);
+    assert_eq!(r.features.len(), 1, "{:?}", r.features);
+    let f = &r.features[0];
+    assert_eq!(f.kind, FeatureKind::Protrusion);
+    assert!(
+        f.direction[2] > 0.5f64.to_radians().cos(),
+        "{:?}",
+        f.direction
+    );
+    assert!((f.height - 8.0).abs() < 0.02 * 8.0, "height {}", f.height);
+    assert_eq!(f.cross_section.shape, "circle");
+    let radius = 6.0 * (2.0 * std::f64::consts::LN_2).sqrt();
+    let got = f.cross_section.dimensions["radius"];
+    assert!(
+        (got - radius).abs() < 0.03 * radius,
+        "radius {got} for {radius}"
+    );
+}
+
+/// The same bump (8 high) and a dent (6 deep) on a saddle top (z = 12 + 0.004 (x^2 - y^2)
+/// about the centre), which the faces carve into flat parts: nothing bounds the bump or the
+/// dent with a rim, so the surface is open and `heat_stages` auto runs the heat stages, whose
+/// retention stands out there (13% and 8% from the rim): a protrusion and a pocket along +z
+/// holding the apex vertex, their heights the extent from their rim planes (within 10%: the
+/// regions end where the fitted flat parts begin, up the bump's flank). Without the heat stages
+/// (`never`) nothing is found: the row of the heat stages in the ablation.
+#[test]
+fn open_freeform_bumps_and_dents_are_found_by_the_heat_signature() {
+    for (sign, amplitude, kind) in [
+        (1.0, 8.0, FeatureKind::Protrusion),
+        (-1.0, 6.0, FeatureKind::Pocket),
+    ] {
+        let top = |x: f64, y: f64| {
+            let (dx, dy) = (x - 30.0, y - 30.0);
+            let r2 = dx * dx + dy * dy;
+            12.0 + 0.004 * (dx * dx - dy * dy) + sign * amplitude * (-r2 / 72.0).exp()
+        };
+        let m = crate::support::height_field_slab(60.0, 60, 0.0, top);
+        let apex = (30 * 61 + 30) as u32;
+        assert_eq!(m.positions[apex as usize][..2], [30.0, 30.0]);
+        let auto = recognize(&m, &Params::default(), &mut Silent).unwrap();
+        assert!(
+            auto.timings_ms.contains_key("eigen"),
+            "{:?}",
+            auto.timings_ms
+        );
+        assert!(
+            auto.warnings
+                .iter()
+                .any(|w| w.contains("found by the heat signature")),
+            "{:?}",
+            auto.warnings
+        );
+        assert_eq!(auto.features.len(), 1, "{kind:?}: {:?}", auto.features);
+        let f = &auto.features[0];
+        assert_eq!(f.kind, kind);
+        assert!(
+            f.direction[2] > 1f64.to_radians().cos(),
+            "{:?}",
+            f.direction
+        );
+        assert!(
+            (f.height - amplitude).abs() < 0.1 * amplitude,
+            "{kind:?}: height {}",
+            f.height
+        );
+        assert!(f.vertices.binary_search(&apex).is_ok());
+        let mut never = Params::default();
+        never.heat_stages = HeatStages::Never;
+        let skipped = recognize(&m, &never, &mut Silent).unwrap();
+        assert!(!skipped.timings_ms.contains_key("eigen"));
+        assert!(skipped.features.is_empty(), "{:?}", skipped.features);
+    }
 }

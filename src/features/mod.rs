@@ -22,6 +22,7 @@
 //!
 //! The paper's own measurement is kept as [`axis_by_centroids`] for the paper-faithful mode.
 
+pub mod ambiguity;
 pub mod curved;
 pub mod paper;
 pub mod patches;
@@ -51,6 +52,10 @@ pub struct FeatureParams {
     /// A region beyond a rim that covers more than this fraction of the part's area is not a
     /// feature (the loop was the outline of a step, not a rim). Default 0.5.
     pub max_area_fraction: f64,
+    /// When unexplained surface counts as open, for `heat_stages` auto
+    /// ([`ambiguity::AmbiguityParams`]).
+    #[serde(flatten)]
+    pub ambiguity: ambiguity::AmbiguityParams,
 }
 
 impl Default for FeatureParams {
@@ -59,6 +64,7 @@ impl Default for FeatureParams {
             smooth_angle_deg: 35.0,
             planar_tolerance_deg: 12.0,
             max_area_fraction: 0.5,
+            ambiguity: ambiguity::AmbiguityParams::default(),
         }
     }
 }

@@ -365,6 +365,22 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         dims.insert("angle_deg".into(), angle);
         return out("slot", obround, dims);
     }
+    if std::env::var_os("ST_DEBUG_PROFILE").is_some() {
+        eprintln!(
+            "classify n {} convex {} max_turn {:.1} w {:.2} l {:.2} area/wl {:.3} area/obround {:.3} sharp {:?}",
+            n,
+            convex,
+            max_turn,
+            w,
+            l,
+            area / (w * l),
+            area / obround,
+            sharp
+                .iter()
+                .map(|t| t.to_degrees().round())
+                .collect::<Vec<_>>()
+        );
+    }
     if sharp.is_empty() {
         return out("other", area, dims);
     }

@@ -657,7 +657,8 @@ pub fn canonical(n: [f64; 3]) -> bool {
 
 /// Height of a feature: the distance from the host plane to its cap, the planar face of the
 /// region parallel to the host and farthest from it (averaged over the cap's vertices, which is
-/// robust to vertex noise), with that face; without such a cap, the farthest vertex.
+/// robust to vertex noise), with that face; without such a cap, or when the feature reaches
+/// well past it, the farthest vertex.
 pub(super) fn cap_height(
     mesh: &Mesh,
     patches: &Patches,
@@ -679,7 +680,7 @@ pub(super) fn cap_height(
         let e = by_patch.entry(p).or_insert((0.0, 0));
         e.1 += 1;
     }
-    let mut best: Option<(f64, u32)> = None;
+    let mut best: Option<(f64, f64, u32)> = None;
     for (&p, &(_, count)) in &by_patch {
         let patch = &patches.patches[p as usize];
         // The cap must be wholly inside the region, planar and parallel to the host.
@@ -693,18 +694,25 @@ pub(super) fn cap_height(
                 vs.insert(v);
             }
         }
-        let h = vs
+        let hs: Vec<f64> = vs
             .iter()
             .map(|&v| sign * (dot(n, mesh.positions[v as usize]) - d0))
-            .sum::<f64>()
-            / vs.len() as f64;
-        if best.is_none_or(|(b, _)| h > b) {
-            best = Some((h, p));
+            .collect();
+        let h = hs.iter().sum::<f64>() / hs.len() as f64;
+        let rms = (hs.iter().map(|x| (x - h).powi(2)).sum::<f64>() / hs.len() as f64).sqrt();
+        if best.is_none_or(|(b, _, _)| h > b) {
+            best = Some((h, rms, p));
         }
     }
+    let extent = offsets.iter().map(|o| sign * o).fold(0.0, f64::max);
     match best {
-        Some((h, p)) => (h, Some(p)),
-        None => (offsets.iter().map(|o| sign * o).fold(0.0, f64::max), None),
+        // The cap is the tip only when nothing of the feature lies beyond it: past the cap's
+        // own noise (4 RMS) and 5% of the extent (a chamfered or filleted top lies below its
+        // cap, noise above it by a few RMS). Otherwise the flat bit is a ledge on the way up
+        // (a smooth bump 8 high on a plate read 0.23 from a flat fragment at its foot) and the
+        // height is the extent of the feature's surface (report-v1).
+        Some((h, rms, p)) if extent <= h + (4.0 * rms).max(0.05 * extent) => (h, Some(p)),
+        _ => (extent, None),
     }
 }
 

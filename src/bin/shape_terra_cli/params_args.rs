@@ -58,6 +58,9 @@ pub struct ParamArgs {
     #[arg(long, value_name = "WHEN",
           help = with_default("When to refine the mesh before the heat stages: auto, always or never", "refine"))]
     pub refine: Option<String>,
+    #[arg(long, value_name = "WHEN", value_parser = ["auto", "always", "never"],
+          help = with_default("When the rims method runs the heat stages: auto (only where the part's faces leave surface open that could hold a feature), always or never", "heat_stages"))]
+    pub heat_stages: Option<String>,
     #[arg(long, value_name = "LENGTH",
           help = with_default("Target edge length of the refinement, in mesh units (1/50 of the bounding box diagonal when chosen from the mesh)", "edge_length"))]
     pub edge_length: Option<f64>,
@@ -117,6 +120,7 @@ impl ParamArgs {
         }
         for (name, v) in [
             ("refine", &self.refine),
+            ("heat_stages", &self.heat_stages),
             ("mass", &self.mass),
             ("cell", &self.cell),
             ("units", &self.units),

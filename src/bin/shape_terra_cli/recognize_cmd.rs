@@ -20,8 +20,9 @@ pub struct RecognizeArgs {
     #[arg(long, value_name = "OUT.ply")]
     pub colored: Option<PathBuf>,
     /// Also write the heat retention that recognition used as a PLY, the same file
-    /// `shape-terra heat --out` writes for these parameters (nothing when the heat stages are
-    /// skipped).
+    /// `shape-terra heat --out` writes for these parameters. Asking for it runs the heat
+    /// stages (`--heat-stages always`) unless `--heat-stages` or `--skip-heat` says otherwise
+    /// (then nothing is written when they do not run).
     #[arg(long, value_name = "OUT.ply")]
     pub heat: Option<PathBuf>,
     #[command(flatten)]
@@ -81,6 +82,9 @@ impl RecognizeArgs {
         }
         if self.skip_heat {
             p.skip_heat = true;
+        }
+        if self.heat.is_some() && self.params.heat_stages.is_none() {
+            p.heat_stages = shape_terra::params::HeatStages::Always;
         }
         p.region = match &self.region {
             Some(f) => Some(read_region(f)?),
