@@ -365,22 +365,6 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         dims.insert("angle_deg".into(), angle);
         return out("slot", obround, dims);
     }
-    if std::env::var_os("ST_DEBUG_PROFILE").is_some() {
-        eprintln!(
-            "classify n {} convex {} max_turn {:.1} w {:.2} l {:.2} area/wl {:.3} area/obround {:.3} sharp {:?}",
-            n,
-            convex,
-            max_turn,
-            w,
-            l,
-            area / (w * l),
-            area / obround,
-            sharp
-                .iter()
-                .map(|t| t.to_degrees().round())
-                .collect::<Vec<_>>()
-        );
-    }
     if sharp.is_empty() {
         return out("other", area, dims);
     }
@@ -391,7 +375,15 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         dims.insert("angle_deg".into(), angle);
         return out("rectangle", area, dims);
     }
-    if sharp.len() == 6 && convex && sharp.iter().all(|&t| near(t, 60.0)) {
+    // A regular hexagon's measures: 3/4 of its minimum rectangle (sqrt(3) s by 2 s), whose
+    // sides are in the ratio sqrt(3)/2. Where they hold, a corner may turn 25 degrees off 60:
+    // a noisy 2 mm mesh's hexagon boss turned 57 to 75 at its six corners (its area 0.748 of
+    // the rectangle's, sides 0.873).
+    let regular_hexagon =
+        (area / (w * l) - 0.75).abs() < 0.03 && (w / l - 3f64.sqrt() / 2.0).abs() < 0.03;
+    let hexagon_corner =
+        |t: f64| near(t, 60.0) || regular_hexagon && (t.to_degrees() - 60.0).abs() < 25.0;
+    if sharp.len() == 6 && convex && sharp.iter().all(|&t| hexagon_corner(t)) {
         // Regular hexagon: area = 3 sqrt(3) / 2 s^2.
         let s = (2.0 * area / (3.0 * 3f64.sqrt())).sqrt();
         dims.insert("side".into(), s);
@@ -556,6 +548,51 @@ mod tests {
             })
             .collect();
         assert_eq!(classify(&circle).shape, "circle");
+    }
+
+    /// A regular hexagon (circumradius 10) with its sides sampled every 1.0 and a kink of
+    /// noise next to one corner (the sample after it pushed 0.3 outward): that corner's bend
+    /// turns more than 15 degrees off 60, as on the noisy hexagon boss, but the outline's
+    /// measures are a regular hexagon's, so it is one.
+    #[test]
+    fn a_noisy_regular_hexagon_is_a_hexagon() {
+        let corner = |k: usize| {
+            let a = PI / 3.0 * k as f64;
+            [10.0 * a.cos(), 10.0 * a.sin()]
+        };
+        let mut p = Vec::new();
+        for k in 0..6 {
+            let (a, b) = (corner(k), corner(k + 1));
+            for i in 0..10 {
+                let t = i as f64 / 10.0;
+                let mut q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                if k == 0 && i == 1 {
+                    // Outward: the side's right-hand normal (counter-clockwise outline).
+                    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                    let len = (dx * dx + dy * dy).sqrt();
+                    q = [q[0] + 0.3 * dy / len, q[1] - 0.3 * dx / len];
+                }
+                p.push(q);
+            }
+        }
+        let turns = turning(&p);
+        let sharp = corners(&p, &turns);
+        assert_eq!(sharp.len(), 6, "{sharp:?}");
+        assert!(
+            sharp.iter().any(|t| (t.to_degrees() - 60.0).abs() > 15.0),
+            "every corner within 15 degrees of 60: {:?}",
+            sharp.iter().map(|t| t.to_degrees()).collect::<Vec<_>>()
+        );
+        let (w, l, _) = min_rectangle(&p);
+        let (area, _) = area_centroid(&p);
+        assert_eq!(
+            classify(&p).shape,
+            "hexagon",
+            "{:?} area/wl {} w/l {}",
+            sharp.iter().map(|t| t.to_degrees()).collect::<Vec<_>>(),
+            area / (w * l),
+            w / l
+        );
     }
 
     #[test]
