@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
-"""The README's ablation table: scripts/eval.py over every fixture with the default method,
-with `--skip-heat` (no heat stages) and with `--method paper` (the paper's stage 5), printed as
-one Markdown table per family and variant.
+"""The README's ablation table: scripts/eval.py over every fixture with the default method
+(heat stages where the faces leave surface open), with `--skip-heat` (no heat stages), with
+`--heat-stages always` (on every part) and with `--method paper` (the paper's stage 5), printed
+as one Markdown table per family and variant.
 
     python3 scripts/ablation.py [--bin target/release/shape-terra] [--families a,b] [--variants a,b]
 
 Each cell is precision / recall / F1 / median direction error (degrees) / median height error
-(%) / seconds per part. Plain python3, no dependencies; about 8 minutes on 2 cores for every fixture.
+(%) / seconds per part. Plain python3, no dependencies; about 10 minutes on 2 cores for every fixture.
 """
 
 import argparse
@@ -17,7 +18,12 @@ import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-METHODS = (("default", []), ("--skip-heat", ["--skip-heat"]), ("--method paper", ["--method", "paper"]))
+METHODS = (
+    ("default", []),
+    ("--skip-heat", ["--skip-heat"]),
+    ("--heat-stages always", ["--heat-stages", "always"]),
+    ("--method paper", ["--method", "paper"]),
+)
 
 
 def run(args, extra):

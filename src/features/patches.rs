@@ -119,6 +119,19 @@ impl Patches {
         for l in label.iter_mut() {
             *l = merge_into[*l as usize];
         }
+        // The vertex noise, from the largest planar face: fits are accepted within it.
+        let noise = {
+            let mut members: Vec<Vec<u32>> = vec![Vec::new(); n_labels as usize];
+            for f in 0..nf {
+                members[label[f] as usize].push(f as u32);
+            }
+            let planar: Vec<&[u32]> = members
+                .iter()
+                .filter(|t| !t.is_empty() && planarity(mesh, &normals, t, cos_planar).0)
+                .map(|t| t.as_slice())
+                .collect();
+            super::surfaces::mesh_noise(mesh, &planar)
+        };
         // 3. Curved faces that no primitive fits, where surfaces meet tangentially (a dome on
         // a disk's side), split into the primitives they are made of, before flat parts are
         // looked for (which would carve the rows of a 2 mm dome's triangles as flat strips).
@@ -132,11 +145,11 @@ impl Patches {
                     let tris = &members[l as usize];
                     !tris.is_empty()
                         && !planarity(mesh, &normals, tris, cos_planar).0
-                        && super::surfaces::fit_curved(mesh, tris, &normals).is_none()
+                        && super::surfaces::fit_curved_with(mesh, tris, &normals, noise).is_none()
                 })
                 .collect();
             super::primitive_regions::split(
-                mesh, &halfedges, &normals, &mut label, n_labels, &unfitted,
+                mesh, &halfedges, &normals, &mut label, n_labels, &unfitted, noise,
             )
         };
         // 4. Planar faces inside curved patches: where a fillet or a soft chamfer joins a
@@ -149,6 +162,7 @@ impl Patches {
             &mut label,
             n_labels,
             planar_tolerance_deg,
+            noise,
         );
         // 5. Number the patches by their smallest triangle and measure them.
         let mut renumber = vec![u32::MAX; n_labels as usize];
@@ -187,7 +201,7 @@ impl Patches {
             let surface = if planar {
                 Some(super::surfaces::Surface::Plane { normal, offset })
             } else {
-                super::surfaces::fit_curved(mesh, &tris, &normals)
+                super::surfaces::fit_curved_with(mesh, &tris, &normals, noise)
             };
             patches.push(Patch {
                 triangles: tris,
@@ -258,6 +272,7 @@ fn split_flat_parts(
     label: &mut [u32],
     n_labels: u32,
     planar_tolerance_deg: f64,
+    noise: f64,
 ) -> (u32, Vec<u32>) {
     let nf = mesh.n_faces();
     let cos_planar = planar_tolerance_deg.to_radians().cos();
@@ -315,7 +330,7 @@ fn split_flat_parts(
         // A whole cylinder or sphere (a shaft, a dome) has no flat part: on a 2 mm mesh of an
         // r 14 shaft the rows of triangles along its axis are flat to 2 degrees across, and
         // were carved out as 16 strips that hid the shaft as a host.
-        if super::surfaces::fit_curved(mesh, tris, normals).is_some() {
+        if super::surfaces::fit_curved_with(mesh, tris, normals, noise).is_some() {
             continue;
         }
         // Seeds: triangles as flat as their neighbours, largest first.

@@ -11,7 +11,7 @@
 //! the face become faces of their own; what is left stays one face.
 
 use super::patches::{Halfedges, NO_TWIN};
-use super::surfaces::{Surface, fit_curved, rms_of_triangles};
+use super::surfaces::{Surface, fit_curved_with, rms_of_triangles};
 use crate::geom::dot;
 use crate::mesh::Mesh;
 
@@ -43,6 +43,7 @@ pub fn split(
     label: &mut [u32],
     mut n_labels: u32,
     faces: &[u32],
+    noise: f64,
 ) -> u32 {
     let nf = mesh.n_faces();
     let mut members: Vec<Vec<u32>> = vec![Vec::new(); n_labels as usize];
@@ -89,7 +90,7 @@ pub fn split(
                     }
                 }
             }
-            let Some(mut surf) = fit_curved(mesh, &region, normals) else {
+            let Some(mut surf) = fit_curved_with(mesh, &region, normals, noise) else {
                 continue;
             };
             let tol_of = |s: &Surface, r: &[u32]| {
@@ -122,7 +123,7 @@ pub fn split(
                 }
                 if region.len() >= refit_at {
                     refit_at = 2 * region.len();
-                    match fit_curved(mesh, &region, normals) {
+                    match fit_curved_with(mesh, &region, normals, noise) {
                         Some(s) => {
                             surf = s;
                             tol = tol_of(&surf, &region);

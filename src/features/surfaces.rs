@@ -241,6 +241,20 @@ fn face_samples(
 /// while on a noisy mesh the filtered ones are the steadier. A fit is accepted when the
 /// normals of either kind agree with it.
 pub fn fit_curved(mesh: &Mesh, triangles: &[u32], normals: &[[f64; 3]]) -> Option<Surface> {
+    fit_curved_with(mesh, triangles, normals, 0.0)
+}
+
+/// [`fit_curved`] on a mesh whose vertices carry noise of `noise` (RMS, mesh units, as
+/// [`mesh_noise`] measures it): a fit is also accepted within [`NOISE_RMS_FACTOR`] times it,
+/// since no surface fits a noisy face closer than its noise. On the noisy fixtures (0.05 mm
+/// on each coordinate) an r 2.3 bolt hole's wall fits its cylinder to 0.05 mm, 2.2% of the
+/// radius, and was refused by the 2% rule alone (its section, 8 vertices, read as a 7-gon).
+pub fn fit_curved_with(
+    mesh: &Mesh,
+    triangles: &[u32],
+    normals: &[[f64; 3]],
+    noise: f64,
+) -> Option<Surface> {
     let (verts, tris) = face_samples(mesh, triangles, normals);
     if verts.len() < 6 {
         return None;
@@ -280,12 +294,36 @@ pub fn fit_curved(mesh: &Mesh, triangles: &[u32], normals: &[[f64; 3]]) -> Optio
     candidates
         .into_iter()
         .flatten()
-        .filter(|surf| accepts(surf, &verts, &tris) || accepts(surf, &verts, &own))
+        .filter(|surf| accepts(surf, &verts, &tris, noise) || accepts(surf, &verts, &own, noise))
         // Model selection: a curved fit must explain the face much better than a plane does
         // (a noisy flat face fits a sphere of radius 350 to its noise, as well as a plane).
         .filter(|surf| rms(surf, &verts) < MAX_RMS_OF_PLANE * flat)
         .min_by(|a, b| rms(a, &points).total_cmp(&rms(b, &points)))
         .map(|surf| oriented(surf, &tris))
+}
+
+/// A curved fit is accepted within this many times the mesh's noise ([`fit_curved_with`]).
+pub const NOISE_RMS_FACTOR: f64 = 1.5;
+
+/// The vertex noise of a mesh, in mesh units: the RMS distance of the vertices of its largest
+/// planar face (`faces`: groups of triangles, the planar ones among them) to their
+/// least-squares plane; 0 when there is none.
+pub fn mesh_noise(mesh: &Mesh, planar_faces: &[&[u32]]) -> f64 {
+    planar_faces
+        .iter()
+        .max_by(|a, b| {
+            let area = |t: &[u32]| t.iter().map(|&f| mesh.face_area(f as usize)).sum::<f64>();
+            area(a).total_cmp(&area(b))
+        })
+        .and_then(|tris| {
+            let verts: Vec<[f64; 3]> = mesh
+                .vertices_of(tris)
+                .iter()
+                .map(|&v| mesh.positions[v as usize])
+                .collect();
+            plane_rms(&verts)
+        })
+        .unwrap_or(0.0)
 }
 
 /// A curved fit is kept only when its RMS distance is under this fraction of the best plane's.
@@ -333,9 +371,10 @@ fn rms(surf: &Surface, verts: &[[f64; 3]]) -> f64 {
 }
 
 /// Whether `surf` is close to the vertices and its normals to the face's.
-fn accepts(surf: &Surface, verts: &[[f64; 3]], tris: &[Facet]) -> bool {
+fn accepts(surf: &Surface, verts: &[[f64; 3]], tris: &[Facet], noise: f64) -> bool {
     let Some(r) = surf.radius() else { return true };
-    if !(r.is_finite() && r > 0.0) || rms(surf, verts) > MAX_RMS_FRACTION * r {
+    let limit = (MAX_RMS_FRACTION * r).max(NOISE_RMS_FACTOR * noise);
+    if !(r.is_finite() && r > 0.0) || rms(surf, verts) > limit {
         return false;
     }
     let (mut w, mut dev) = (0.0, 0.0);
@@ -500,6 +539,83 @@ mod tests {
 
     fn normals(m: &Mesh) -> Vec<[f64; 3]> {
         (0..m.n_faces()).map(|f| m.face_normal(f)).collect()
+    }
+
+    /// A hole wall of radius 2.3 (16 segments around, 6 rows of 1 mm) whose vertices carry
+    /// radial noise of RMS 0.058 (uniform in +-0.1: 2.5% of the radius): refused by the 2% rule
+    /// alone, accepted as the cylinder of radius 2.3 within 1.5 times the mesh's noise when
+    /// that is 0.06, and still refused when the mesh is said to be clean (noise 0.01).
+    #[test]
+    fn a_noisy_small_hole_fits_its_cylinder_within_the_mesh_noise() {
+        let axis = [0.0, 0.0, 1.0];
+        let mut m = tube(16, 6, 2.3, 6.0, [0.0; 3], axis);
+        let mut state = 0x2545_f491_u64;
+        for p in m.positions.iter_mut() {
+            // Uniform in [-0.1, 0.1] (RMS 0.058), from a linear congruential sequence.
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let e = 0.1 * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0);
+            let k = 1.0 + e / 2.3;
+            p[0] *= k;
+            p[1] *= k;
+        }
+        let all: Vec<u32> = (0..m.n_faces() as u32).collect();
+        let n = normals(&m);
+        assert_eq!(fit_curved(&m, &all, &n), None);
+        assert_eq!(fit_curved_with(&m, &all, &n, 0.01), None);
+        let s = fit_curved_with(&m, &all, &n, 0.06).expect("a cylinder");
+        let Surface::Cylinder {
+            axis: a, radius, ..
+        } = s
+        else {
+            panic!("{s:?}")
+        };
+        assert!(dot(a, axis).abs() > 0.999, "{a:?}");
+        assert!((radius - 2.3).abs() < 0.05, "{radius}");
+    }
+
+    /// The mesh's noise is its largest planar face's RMS off its plane: a 10 x 10 grid whose
+    /// heights alternate +-0.05 reads 0.05 (to the sampling's 1%), a smaller clean face beside it
+    /// is not asked, and no planar face reads 0.
+    #[test]
+    fn mesh_noise_is_the_largest_planar_faces_rms() {
+        let mut positions = Vec::new();
+        for i in 0..=10 {
+            for j in 0..=10 {
+                let z = if (i + j) % 2 == 0 { 0.05 } else { -0.05 };
+                positions.push([i as f64, j as f64, z]);
+            }
+        }
+        let mut triangles = Vec::new();
+        for i in 0..10u32 {
+            for j in 0..10u32 {
+                let (a, b, c, d) = (
+                    i * 11 + j,
+                    (i + 1) * 11 + j,
+                    (i + 1) * 11 + j + 1,
+                    i * 11 + j + 1,
+                );
+                triangles.push([a, b, c]);
+                triangles.push([a, c, d]);
+            }
+        }
+        // A clean 1 x 1 square far away.
+        let o = positions.len() as u32;
+        positions.extend([
+            [50.0, 0.0, 0.0],
+            [51.0, 0.0, 0.0],
+            [51.0, 1.0, 0.0],
+            [50.0, 1.0, 0.0],
+        ]);
+        triangles.push([o, o + 1, o + 2]);
+        triangles.push([o, o + 2, o + 3]);
+        let m = Mesh::new(positions, triangles);
+        let grid: Vec<u32> = (0..200).collect();
+        let clean = [200u32, 201];
+        let noise = mesh_noise(&m, &[&clean, &grid]);
+        assert!((noise - 0.05).abs() < 0.0005, "{noise}");
+        assert_eq!(mesh_noise(&m, &[]), 0.0);
     }
 
     #[test]
