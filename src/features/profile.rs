@@ -156,6 +156,34 @@ pub fn min_rectangle(p: &[[f64; 2]]) -> (f64, f64, f64) {
     (w, l, angle)
 }
 
+/// RMS and largest distance of the vertices `p` to the obround (a slot's outline) of width `w`
+/// and length `l` whose long side runs at `angle_deg`, centred on the vertices' extent along
+/// and across it (their minimum rectangle's centre).
+fn obround_deviation(p: &[[f64; 2]], w: f64, l: f64, angle_deg: f64) -> (f64, f64) {
+    let (ux, uy) = (angle_deg.to_radians().cos(), angle_deg.to_radians().sin());
+    let along = |q: &[f64; 2]| q[0] * ux + q[1] * uy;
+    let across = |q: &[f64; 2]| -q[0] * uy + q[1] * ux;
+    let span = |f: &dyn Fn(&[f64; 2]) -> f64| {
+        let (lo, hi) = p
+            .iter()
+            .map(f)
+            .fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
+        0.5 * (lo + hi)
+    };
+    let (ca, cb) = (span(&along), span(&across));
+    let half = 0.5 * (l - w).max(0.0);
+    let devs: Vec<f64> = p
+        .iter()
+        .map(|q| {
+            let a = (along(q) - ca).clamp(-half, half);
+            let (da, db) = (along(q) - ca - a, across(q) - cb);
+            ((da * da + db * db).sqrt() - 0.5 * w).abs()
+        })
+        .collect();
+    let rms = (devs.iter().map(|d| d * d).sum::<f64>() / devs.len().max(1) as f64).sqrt();
+    (rms, devs.iter().cloned().fold(0.0, f64::max))
+}
+
 /// Turning angles (radians, positive left) at each vertex of a counter-clockwise polygon,
 /// after dropping vertices closer than `1e-9` of the perimeter to their predecessor.
 fn turning(p: &[[f64; 2]]) -> Vec<f64> {
@@ -352,13 +380,20 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         }
     }
     // A slot: convex, no vertex turning by 60 degrees or more, with the area of the obround of its
-    // minimum-area rectangle.
+    // minimum-area rectangle, or its vertices on that obround (RMS under 4% of its radius, none
+    // past 10%), as the circle's are on their circle: a section's vertices lie on the surface
+    // while its chords cut the round ends short, and the noisy keyways' sections (2 mm mesh, ends
+    // of r 3) held 3.6% and 4.0% less area than their obrounds, their vertices 2.1% RMS off them.
     let obround = w * l - w * w * (1.0 - PI / 4.0);
+    let on_obround = || {
+        let (rms, worst) = obround_deviation(&p, w, l, angle);
+        rms < 0.04 * 0.5 * w && worst < 0.1 * 0.5 * w
+    };
     if n >= 8
         && convex
         && max_turn < 60.0
         && w < 0.95 * l
-        && (area - obround).abs() < 0.03 * obround
+        && ((area - obround).abs() < 0.03 * obround || on_obround())
     {
         dims.insert("width".into(), w);
         dims.insert("length".into(), l);
@@ -593,6 +628,44 @@ mod tests {
             area / (w * l),
             w / l
         );
+    }
+
+    /// A slot 6 wide and 22 long as a noisy 2 mm section samples it: each round end by 5
+    /// chords (36 degrees, vertices on the arc), the sides every 2 mm, every vertex 0.08 off
+    /// the outline (alternating in and out). The chords and the noise leave it more than 3%
+    /// short of the obround's area, but its vertices lie on the obround: a slot.
+    #[test]
+    fn a_coarse_noisy_slot_is_a_slot() {
+        let (r, half) = (3.0, 8.0);
+        let mut p: Vec<[f64; 2]> = Vec::new();
+        for (c, a0) in [(half, -PI / 2.0), (-half, PI / 2.0)] {
+            for k in 0..5 {
+                let a = a0 + PI * k as f64 / 5.0;
+                p.push([c + r * a.cos(), r * a.sin()]);
+            }
+            // The straight side from this end to the other, every 2 mm.
+            let y = if c > 0.0 { r } else { -r };
+            let mut x = c;
+            while (x - c).abs() < 2.0 * half - 1e-9 {
+                p.push([x, y]);
+                x -= 2.0 * c.signum();
+            }
+        }
+        for (i, q) in p.iter_mut().enumerate() {
+            let e = if i % 2 == 0 { 0.08 } else { -0.08 };
+            let d = (q[0].clamp(-half, half) - q[0], -q[1]);
+            let len = (d.0 * d.0 + d.1 * d.1).sqrt();
+            q[0] -= e * d.0 / len;
+            q[1] -= e * d.1 / len;
+        }
+        let (area, _) = area_centroid(&p);
+        let (w, l, _) = min_rectangle(&p);
+        let obround = w * l - w * w * (1.0 - PI / 4.0);
+        assert!(area.abs() < 0.97 * obround, "{} of {obround}", area.abs());
+        let pr = classify(&p);
+        assert_eq!(pr.shape, "slot", "{:?}", pr.dimensions);
+        assert!((pr.dimensions["width"] - 6.0).abs() < 0.3);
+        assert!((pr.dimensions["length"] - 22.0).abs() < 0.3);
     }
 
     #[test]
