@@ -171,6 +171,18 @@ typedef enum {
 } st_method;
 
 /**
+ * A feature index (index-v1) open for writing. Opaque to C; made by [`st_index_open`], freed
+ * by [`st_index_free`]. Calls on one index are serialised (a lock), so threads may share it.
+ */
+typedef struct st_index st_index;
+
+/**
+ * The input files of a batch, in the order `shape-terra batch` takes them. Opaque to C; made
+ * by [`st_inputs_list`], freed by [`st_inputs_free`]. Immutable: may be shared by threads.
+ */
+typedef struct st_inputs st_inputs;
+
+/**
  * An indexed triangle mesh, checked when made (finite coordinates, triangle indices in
  * range, at least one triangle). Opaque to C.
  *
@@ -187,6 +199,12 @@ typedef struct st_mesh st_mesh;
  * a setter must not run while another thread uses the object.
  */
 typedef struct st_params st_params;
+
+/**
+ * One part of a batch, recognized: its row of the index (report or error) as JSON. Opaque to
+ * C; made by [`st_part_recognize`], freed by [`st_part_free`]. Immutable.
+ */
+typedef struct st_part st_part;
 
 /**
  * A recognition's report. Opaque to C; everything it hands out (JSON text, arrays, strings)
@@ -229,6 +247,164 @@ const char *st_version(void);
  * and returns `ST_ERR_INTERNAL` with a message. Never has another effect.
  */
 st_status st_test_panic_boundary(void);
+
+/**
+ * Lists the mesh files that `paths` (`n` NUL-terminated strings) name, exactly as `shape-terra
+ * batch PATH...` selects them: folders searched recursively, in name order, for `.stl .ply
+ * .obj .off .bdf .nas .dat` (any case; links to files followed, links to folders not), files
+ * taken whatever their name, glob patterns expanded. Each input has the file to open
+ * ([`st_inputs_file`]) and the path the index records ([`st_inputs_path`]: as given, or
+ * relative to the folder given). A pattern that matches nothing is a warning
+ * ([`st_inputs_warning`]).
+ *
+ * Fails with `ST_ERR_IO` naming a path that is neither a file, a folder nor a pattern, a
+ * folder that cannot be listed, or a bad pattern. `*out` is NULL on failure.
+ *
+ * # Safety
+ * `paths` is NULL (with `n = 0`) or valid for reading `n` pointers to NUL-terminated strings;
+ * `out` is NULL or writable.
+ */
+st_status st_inputs_list(const char *const *paths, size_t n, st_inputs **out);
+
+/**
+ * Number of inputs listed; 0 for NULL.
+ *
+ * # Safety
+ * `inputs` is NULL or a live list.
+ */
+size_t st_inputs_count(const st_inputs *inputs);
+
+/**
+ * The file to open of input `k`, owned by the list; NULL when `k` is out of range.
+ *
+ * # Safety
+ * `inputs` is NULL or a live list.
+ */
+const char *st_inputs_file(const st_inputs *inputs, size_t k);
+
+/**
+ * The path the index records for input `k` (index-v1's `parts.path`), owned by the list;
+ * NULL when `k` is out of range.
+ *
+ * # Safety
+ * `inputs` is NULL or a live list.
+ */
+const char *st_inputs_path(const st_inputs *inputs, size_t k);
+
+/**
+ * Number of warnings (patterns that matched no file); 0 for NULL.
+ *
+ * # Safety
+ * `inputs` is NULL or a live list.
+ */
+size_t st_inputs_warning_count(const st_inputs *inputs);
+
+/**
+ * Warning `k`, owned by the list; NULL when `k` is out of range.
+ *
+ * # Safety
+ * `inputs` is NULL or a live list.
+ */
+const char *st_inputs_warning(const st_inputs *inputs, size_t k);
+
+/**
+ * Frees an input list; NULL is allowed and does nothing.
+ *
+ * # Safety
+ * `inputs` is NULL or a pointer from `st_inputs_list` not yet freed.
+ */
+void st_inputs_free(st_inputs *inputs);
+
+/**
+ * Recognizes the mesh in `file` as `shape-terra batch` does one part, and writes its row to
+ * `*out`: `path` is what the index records (see [`st_inputs_path`]; it becomes the report's
+ * `input.path`), `sha256` the file's hex SHA-256 (NULL: computed here), `params` the
+ * parameters (NULL for the defaults). A file that cannot be read or analysed, or a panic
+ * inside recognition, is not a failure of this call: the row records the one-line error that
+ * `shape-terra batch` records. [`st_part_json`] gives the row, [`st_index_insert_part`]
+ * writes it.
+ *
+ * Fails (`*out` NULL) with `ST_ERR_IO` only when `sha256` is NULL and the file cannot be
+ * opened to hash it (`shape-terra batch` reports such a file and does not index it), and
+ * `ST_ERR_INVALID_ARGUMENT` for a NULL `file`/`path` or a malformed `sha256`.
+ *
+ * # Safety
+ * `file` and `path` are NULL or NUL-terminated strings, `sha256` NULL or a NUL-terminated
+ * string, `params` NULL or a live handle, `out` NULL or writable.
+ */
+st_status st_part_recognize(const char *file,
+                            const char *path,
+                            const char *sha256,
+                            const st_params *params,
+                            st_part **out);
+
+/**
+ * The part's row as JSON (UTF-8, owned by the part): `{"path", "sha256", "seconds", "status":
+ * "ok" | "error", "error", "report"}` with the whole report-v1 document in `report` (null on
+ * error) and the one-line message in `error` (null when ok). NULL for a NULL part.
+ *
+ * # Safety
+ * `part` is NULL or a live part.
+ */
+const char *st_part_json(const st_part *part);
+
+/**
+ * Frees a part; NULL is allowed and does nothing.
+ *
+ * # Safety
+ * `part` is NULL or a pointer from `st_part_recognize` not yet freed.
+ */
+void st_part_free(st_part *part);
+
+/**
+ * Opens the SQLite feature index `db` for writing, creating it with the schema of index-v1 if
+ * it does not exist, as `shape-terra batch --db` does (WAL, `synchronous = NORMAL`). Fails
+ * with `ST_ERR_IO` naming the file when it cannot be opened or is not an index-v1 database.
+ *
+ * # Safety
+ * `db` is NULL or a NUL-terminated string, `out` NULL or writable.
+ */
+st_status st_index_open(const char *db, st_index **out);
+
+/**
+ * Writes `*out` = whether a part with these bytes (hex SHA-256) is indexed, as a batch asks
+ * before recognizing a file. Fails with `ST_ERR_IO` when the database cannot be read.
+ *
+ * # Safety
+ * `index` is NULL or a live index, `sha256` NULL or a NUL-terminated string, `out` NULL or
+ * writable.
+ */
+st_status st_index_contains(const st_index *index, const char *sha256, bool *out);
+
+/**
+ * Writes the part row `part_json` (as [`st_part_json`] gives it) with its features in one
+ * transaction, exactly as `shape-terra batch` writes a part; `*inserted` (when not NULL) is
+ * false when a part with the same bytes was indexed already (nothing is written then).
+ * Fails with `ST_ERR_INVALID_ARGUMENT` for text that is not a part row, `ST_ERR_IO` when the
+ * database cannot be written.
+ *
+ * # Safety
+ * `index` is NULL or a live index, `part_json` NULL or a NUL-terminated string, `inserted`
+ * NULL or writable.
+ */
+st_status st_index_insert_part(const st_index *index, const char *part_json, bool *inserted);
+
+/**
+ * Deletes the parts recorded as failed, so that they are recognized again (`shape-terra batch
+ * --retry-errors`); `*deleted` (when not NULL) is how many.
+ *
+ * # Safety
+ * `index` is NULL or a live index, `deleted` NULL or writable.
+ */
+st_status st_index_delete_errors(const st_index *index, size_t *deleted);
+
+/**
+ * Closes an index; NULL is allowed and does nothing.
+ *
+ * # Safety
+ * `index` is NULL or a pointer from `st_index_open` not yet freed.
+ */
+void st_index_free(st_index *index);
 
 /**
  * Reads the mesh in `path` (STL, PLY, OBJ, OFF, Nastran bulk data; told apart by content,

@@ -15,6 +15,7 @@ pub mod ffi;
 pub mod filtering;
 pub mod geom;
 pub mod heat;
+pub mod index;
 pub mod io;
 pub mod laplacian;
 pub mod mesh;

@@ -576,3 +576,176 @@ fn similar_ranks_a_part_s_rotated_and_remeshed_copies_first() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The C ABI's pieces of a batch (`st_inputs_list`, `st_part_recognize`, `st_part_json`,
+/// `st_index_insert_part`), as the Python package's Dask batch calls them, write the index that
+/// `shape-terra batch` writes: every part row and feature row equal, failures included.
+#[test]
+fn the_c_abi_batch_writes_the_index_of_shape_terra_batch() {
+    use shape_terra::ffi::*;
+    use std::ffi::{CStr, CString};
+    use std::ptr;
+    let last_error = || {
+        unsafe { CStr::from_ptr(st_last_error()) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    let dir = scratch("abi");
+    let folder = dir.join("parts");
+    let linked = link_fixtures(&folder, &["combo", "through", "nested"], &["raw"]);
+    std::fs::create_dir_all(folder.join("bad")).unwrap();
+    std::fs::write(
+        folder.join("bad/garbage.stl"),
+        b"solid x\nfacet normal oops\n",
+    )
+    .unwrap();
+    std::fs::copy(
+        fixtures().join("combo/disk_mix.raw.ply"),
+        folder.join("zz_copy.ply"),
+    )
+    .unwrap();
+    let cli_db = dir.join("cli.sqlite");
+    let out = run(&[
+        "batch",
+        p(&folder),
+        "--db",
+        p(&cli_db),
+        "--jobs",
+        "2",
+        "--threads",
+        "1",
+        "--skip-heat",
+    ]);
+    ok(out);
+
+    // The inputs, as the batch selects them.
+    let arg = CString::new(p(&folder)).unwrap();
+    let args = [arg.as_ptr()];
+    let mut inputs = ptr::null_mut();
+    assert_eq!(
+        unsafe { st_inputs_list(args.as_ptr(), 1, &mut inputs) },
+        st_status::ST_OK,
+        "{}",
+        last_error()
+    );
+    let n = unsafe { st_inputs_count(inputs) };
+    let text =
+        |s: *const std::ffi::c_char| unsafe { CStr::from_ptr(s) }.to_str().unwrap().to_string();
+    let listed: Vec<(String, String)> = (0..n)
+        .map(|k| unsafe {
+            (
+                text(st_inputs_file(inputs, k)),
+                text(st_inputs_path(inputs, k)),
+            )
+        })
+        .collect();
+    let mut expected: Vec<String> = linked.clone();
+    expected.push("bad/garbage.stl".into());
+    expected.push("zz_copy.ply".into());
+    expected.sort();
+    let shown: Vec<String> = listed.iter().map(|(_, s)| s.clone()).collect();
+    assert_eq!(shown, expected);
+    assert!(unsafe { st_inputs_file(inputs, n) }.is_null());
+    unsafe { st_inputs_free(inputs) };
+
+    // Each part recognized into a row, its JSON written by the index's writer.
+    let params = st_params_default();
+    let settings = CString::new(r#"{"skip_heat": true, "threads": 1}"#).unwrap();
+    assert_eq!(
+        unsafe { st_params_set_json(params, settings.as_ptr()) },
+        st_status::ST_OK
+    );
+    let abi_db = CString::new(p(&dir.join("abi.sqlite"))).unwrap();
+    let mut index = ptr::null_mut();
+    assert_eq!(
+        unsafe { st_index_open(abi_db.as_ptr(), &mut index) },
+        st_status::ST_OK
+    );
+    let mut rows = Vec::new();
+    for (file, shown) in &listed {
+        let (file, shown) = (
+            CString::new(file.as_str()).unwrap(),
+            CString::new(shown.as_str()).unwrap(),
+        );
+        let mut part = ptr::null_mut();
+        let status = unsafe {
+            st_part_recognize(
+                file.as_ptr(),
+                shown.as_ptr(),
+                ptr::null(),
+                params,
+                &mut part,
+            )
+        };
+        assert_eq!(status, st_status::ST_OK, "{}", last_error());
+        let json = unsafe { CStr::from_ptr(st_part_json(part)) }.to_owned();
+        unsafe { st_part_free(part) };
+        let mut inserted = false;
+        let status = unsafe { st_index_insert_part(index, json.as_ptr(), &mut inserted) };
+        assert_eq!(status, st_status::ST_OK, "{}", last_error());
+        // The copy's bytes are the original's: indexed once, under the first name.
+        assert_eq!(
+            inserted,
+            !shown.to_str().unwrap().starts_with("zz_"),
+            "{shown:?}"
+        );
+        rows.push(json);
+    }
+    // A row written again is skipped, and the index knows its bytes.
+    let mut inserted = true;
+    assert_eq!(
+        unsafe { st_index_insert_part(index, rows[0].as_ptr(), &mut inserted) },
+        st_status::ST_OK
+    );
+    assert!(!inserted);
+    let row0: serde_json::Value = serde_json::from_str(rows[0].to_str().unwrap()).unwrap();
+    let sha = CString::new(row0["sha256"].as_str().unwrap()).unwrap();
+    let mut found = false;
+    assert_eq!(
+        unsafe { st_index_contains(index, sha.as_ptr(), &mut found) },
+        st_status::ST_OK
+    );
+    assert!(found);
+    // Text that is not a part row is refused with a message, and nothing is written.
+    for bad in [
+        r#"{"path": "x"}"#,
+        r#"{"path": "x", "sha256": "00", "seconds": 0, "status": "error", "error": "e", "report": null}"#,
+        r#"{"path": "x", "sha256": "0000000000000000000000000000000000000000000000000000000000000000", "seconds": 0, "status": "ok", "error": "e", "report": null}"#,
+    ] {
+        let bad = CString::new(bad).unwrap();
+        let status = unsafe { st_index_insert_part(index, bad.as_ptr(), ptr::null_mut()) };
+        assert_eq!(status, st_status::ST_ERR_INVALID_ARGUMENT);
+        assert!(last_error().contains("not a part row"), "{}", last_error());
+    }
+    unsafe { st_index_free(index) };
+    unsafe { st_params_free(params) };
+    assert_eq!(dump(&cli_db), dump(&dir.join("abi.sqlite")));
+    let errors = count(&cli_db, "SELECT count(*) FROM parts WHERE status = 'error'");
+    assert_eq!(errors, 1);
+
+    // A missing input is refused naming it; a file that cannot be hashed too.
+    let missing = CString::new(p(&dir.join("missing"))).unwrap();
+    let mut inputs = ptr::null_mut();
+    let status = unsafe { st_inputs_list([missing.as_ptr()].as_ptr(), 1, &mut inputs) };
+    assert_eq!(status, st_status::ST_ERR_IO);
+    assert!(inputs.is_null());
+    assert!(
+        last_error().contains("no such file or folder"),
+        "{}",
+        last_error()
+    );
+    let mut part = ptr::null_mut();
+    let status = unsafe {
+        st_part_recognize(
+            missing.as_ptr(),
+            missing.as_ptr(),
+            ptr::null(),
+            ptr::null(),
+            &mut part,
+        )
+    };
+    assert_eq!(status, st_status::ST_ERR_IO);
+    assert!(part.is_null());
+    assert!(last_error().contains("cannot read"), "{}", last_error());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

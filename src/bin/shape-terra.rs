@@ -15,8 +15,6 @@ mod common;
 mod find_cmd;
 #[path = "shape_terra_cli/heat_cmd.rs"]
 mod heat_cmd;
-#[path = "shape_terra_cli/index_db.rs"]
-mod index_db;
 #[path = "shape_terra_cli/info.rs"]
 mod info;
 #[path = "shape_terra_cli/params_args.rs"]

@@ -20,7 +20,7 @@ pub struct st_mesh {
 ///
 /// # Safety
 /// `path` is a NUL-terminated string.
-unsafe fn path_from_c(path: *const c_char) -> Result<PathBuf, Failure> {
+pub(crate) unsafe fn path_from_c(path: *const c_char) -> Result<PathBuf, Failure> {
     let bytes = unsafe { CStr::from_ptr(path) }.to_bytes();
     #[cfg(unix)]
     {

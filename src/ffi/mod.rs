@@ -26,11 +26,13 @@ use crate::pipeline::Error;
 use std::cell::RefCell;
 use std::ffi::{CString, c_char};
 
+pub mod index;
 pub mod mesh;
 pub mod params;
 pub mod recognize;
 pub mod report;
 
+pub use index::*;
 pub use mesh::*;
 pub use params::*;
 pub use recognize::*;

@@ -8,21 +8,17 @@
 //! parts are held at once, whatever the folder's size. A file that cannot be read or analysed
 //! becomes a row with its error; an internal error on one part (a panic) too.
 
-use crate::common::CliError;
-use crate::index_db::{self, Outcome, PartRow, db_error};
+use crate::common::{CliError, db_error};
 use crate::params_args::ParamArgs;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sha2::{Digest, Sha256};
 use shape_terra::Params;
+use shape_terra::index::db::{self as index_db, Outcome, PartRow};
+use shape_terra::index::{Input, for_each_input, recognize_part, sha256_file};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-
-/// The extensions a folder or pattern is searched for (files named on the command line are
-/// taken whatever their name; the reader goes by content).
-pub const MESH_EXTENSIONS: [&str; 7] = ["stl", "ply", "obj", "off", "bdf", "nas", "dat"];
 
 /// Arguments of `batch`.
 #[derive(Debug, clap::Args)]
@@ -49,130 +45,6 @@ pub struct BatchArgs {
     /// Skip the heat stages 1 to 4 (features from the part's faces alone; `rims` only).
     #[arg(long)]
     pub skip_heat: bool,
-}
-
-/// One input file: where to read it, and the path the index records.
-#[derive(Debug, Clone)]
-pub struct Input {
-    /// The file to open.
-    pub file: PathBuf,
-    /// As given on the command line, or relative to the folder given.
-    pub shown: String,
-}
-
-fn has_mesh_extension(p: &Path) -> bool {
-    p.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| MESH_EXTENSIONS.iter().any(|m| e.eq_ignore_ascii_case(m)))
-}
-
-fn is_pattern(s: &str) -> bool {
-    s.contains(['*', '?', '['])
-}
-
-/// Calls `each` on every mesh file of `dir`, recursively, in name order; relative paths are
-/// taken from `root`. Symbolic links to files are followed, links to folders are not (no
-/// cycles). Stops and returns false as soon as `each` does.
-fn walk(root: &Path, dir: &Path, each: &mut dyn FnMut(Input) -> bool) -> Result<bool, CliError> {
-    let read = std::fs::read_dir(dir).map_err(|e| CliError::Input {
-        path: dir.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let mut entries: Vec<_> = read.filter_map(|e| e.ok()).collect();
-    entries.sort_by_key(|e| e.file_name());
-    for e in entries {
-        let path = e.path();
-        let Ok(kind) = e.file_type() else { continue };
-        if kind.is_dir() {
-            if !walk(root, &path, each)? {
-                return Ok(false);
-            }
-        } else if (kind.is_file() || (kind.is_symlink() && path.is_file()))
-            && has_mesh_extension(&path)
-        {
-            let rel = path.strip_prefix(root).unwrap_or(&path);
-            let input = Input {
-                shown: rel.to_string_lossy().into_owned(),
-                file: path.clone(),
-            };
-            if !each(input) {
-                return Ok(false);
-            }
-        }
-    }
-    Ok(true)
-}
-
-/// Calls `each` on every input the command line names, in order (module docs); stops when
-/// `each` returns false. A path that is neither a file, a folder nor a pattern is an error; a
-/// pattern that matches nothing is a warning (printed when `warn`).
-pub fn for_each_input(
-    paths: &[String],
-    warn: bool,
-    each: &mut dyn FnMut(Input) -> bool,
-) -> Result<(), CliError> {
-    for arg in paths {
-        let p = Path::new(arg);
-        if p.is_dir() {
-            if !walk(p, p, each)? {
-                return Ok(());
-            }
-        } else if p.is_file() {
-            if !each(Input {
-                file: p.to_path_buf(),
-                shown: arg.clone(),
-            }) {
-                return Ok(());
-            }
-        } else if is_pattern(arg) {
-            let matches = glob::glob(arg).map_err(|e| CliError::Input {
-                path: p.to_path_buf(),
-                message: format!("bad pattern: {e}"),
-            })?;
-            let mut any = false;
-            for m in matches.filter_map(|m| m.ok()) {
-                any = true;
-                if m.is_dir() {
-                    if !walk(&m, &m, each)? {
-                        return Ok(());
-                    }
-                } else if m.is_file()
-                    && has_mesh_extension(&m)
-                    && !each(Input {
-                        shown: m.to_string_lossy().into_owned(),
-                        file: m,
-                    })
-                {
-                    return Ok(());
-                }
-            }
-            if !any && warn {
-                eprintln!("shape-terra: warning: {arg}: the pattern matches no file");
-            }
-        } else {
-            return Err(CliError::Input {
-                path: p.to_path_buf(),
-                message: "no such file or folder".into(),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Hex SHA-256 of a file's bytes.
-pub fn sha256_file(path: &Path) -> std::io::Result<String> {
-    use std::io::Read;
-    let mut f = std::fs::File::open(path)?;
-    let mut h = Sha256::new();
-    let mut buf = vec![0u8; 1 << 16];
-    loop {
-        let n = f.read(&mut buf)?;
-        if n == 0 {
-            break;
-        }
-        h.update(&buf[..n]);
-    }
-    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 impl BatchArgs {
@@ -204,51 +76,6 @@ enum Message {
     Row(PartRow),
 }
 
-/// Recognizes one input (never panics: an internal error becomes the part's error).
-fn recognize_one(input: &Input, params: &Params, sha256: String) -> PartRow {
-    let t = Instant::now();
-    let options = crate::common::read_options();
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        shape_terra::pipeline::read_and_recognize(
-            &input.file,
-            &options,
-            params,
-            &mut shape_terra::pipeline::Silent,
-        )
-    }));
-    let seconds = t.elapsed().as_secs_f64();
-    let outcome = match result {
-        Ok(Ok((_, recognized))) => {
-            let mut report = recognized.report;
-            report.input.path = input.shown.clone();
-            Outcome::Ok(Box::new(report))
-        }
-        Ok(Err(e)) => Outcome::Error(
-            CliError::from_pipeline(&input.file, e)
-                .to_string()
-                .replace(['\n', '\r'], " "),
-        ),
-        Err(panic) => {
-            let msg = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Outcome::Error(format!(
-                "{}: internal error: {}",
-                input.file.display(),
-                msg.replace(['\n', '\r'], " ")
-            ))
-        }
-    };
-    PartRow {
-        path: input.shown.clone(),
-        sha256,
-        seconds,
-        outcome,
-    }
-}
-
 fn job(
     inputs: &Mutex<Receiver<Input>>,
     out: &SyncSender<Message>,
@@ -263,7 +90,12 @@ fn job(
             Err(e) => Message::Unreadable(format!("{}: cannot read: {e}", input.file.display())),
             Ok(sha) => match index_db::is_indexed(&conn, &sha) {
                 Ok(true) => Message::Skipped,
-                Ok(false) => Message::Row(recognize_one(&input, params, sha)),
+                Ok(false) => Message::Row(recognize_part(
+                    &input,
+                    sha,
+                    params,
+                    &crate::common::read_options(),
+                )),
                 Err(e) => return Err(db_error(db, e)),
             },
         };
@@ -300,7 +132,9 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<(), CliError> {
 
     // Count first (a listing only: nothing is held), so that the bar can tell the time left.
     let mut total = 0u64;
-    for_each_input(&args.paths, true, &mut |_| {
+    let mut warn =
+        |arg: &str| eprintln!("shape-terra: warning: {arg}: the pattern matches no file");
+    for_each_input(&args.paths, &mut warn, &mut |_| {
         total += 1;
         true
     })?;
@@ -329,7 +163,11 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<(), CliError> {
     let paths = args.paths.clone();
     let walker = std::thread::Builder::new()
         .name("walk".into())
-        .spawn(move || for_each_input(&paths, false, &mut |input| input_tx.send(input).is_ok()))
+        .spawn(move || {
+            for_each_input(&paths, &mut |_| {}, &mut |input| {
+                input_tx.send(input).is_ok()
+            })
+        })
         .map_err(|e| CliError::Params(format!("cannot start a thread: {e}")))?;
     let input_rx = Arc::new(Mutex::new(input_rx));
     let mut workers = Vec::new();

@@ -2,6 +2,7 @@
 //! overwriting the input, and reading with the global options.
 
 use shape_terra::Mesh;
+use shape_terra::index::{self, FileError};
 use shape_terra::io::ReadError;
 use shape_terra::mesh::MeshError;
 use std::fs::File;
@@ -11,27 +12,10 @@ use std::path::{Path, PathBuf};
 /// Why a command failed. Every variant's message is one line that names the file concerned.
 #[derive(Debug, thiserror::Error)]
 pub enum CliError {
-    /// The mesh could not be read; the message names the file and the line or byte.
+    /// The mesh could not be read or analysed, or a stage failed on it: the one line the
+    /// library gives (`index::FileError`), the same that `batch` records for a failed part.
     #[error(transparent)]
-    Read(#[from] ReadError),
-    /// The mesh was read but cannot be analysed.
-    #[error("{}: invalid mesh: {source}", path.display())]
-    InvalidMesh {
-        /// The mesh file.
-        path: PathBuf,
-        /// What is wrong with it.
-        source: MeshError,
-    },
-    /// A numerical stage failed on this mesh.
-    #[error("{}: {stage}: {message}", path.display())]
-    Stage {
-        /// The mesh file.
-        path: PathBuf,
-        /// The stage ("laplacian", "eigen", "heat", ...).
-        stage: &'static str,
-        /// What the stage reported.
-        message: String,
-    },
+    File(#[from] FileError),
     /// A command-line value is out of range.
     #[error("invalid parameter: {0}")]
     Params(String),
@@ -78,29 +62,43 @@ pub enum CliError {
 impl CliError {
     /// A failure of the library's pipeline on the mesh in `path`, as one line naming it.
     pub fn from_pipeline(path: &Path, e: shape_terra::Error) -> Self {
-        use shape_terra::Error;
-        match e {
-            Error::Read(e) => CliError::Read(e),
-            Error::Mesh(source) => CliError::InvalidMesh {
-                path: path.to_path_buf(),
-                source,
-            },
-            Error::InvalidParams(m) => CliError::Params(m),
-            Error::Operator(e) => CliError::stage(path, "laplacian", e),
-            Error::Remesh(e) => CliError::stage(path, "refinement", e),
-            Error::Spectrum(e) => CliError::stage(path, "eigen", e),
-            Error::Heat(e) => CliError::stage(path, "heat", e),
-            other => CliError::stage(path, "recognize", other),
-        }
+        CliError::File(FileError::from_pipeline(path, e))
     }
 
     /// A failure of `stage` on the mesh in `path`.
     pub fn stage(path: &Path, stage: &'static str, message: impl ToString) -> Self {
-        CliError::Stage {
+        CliError::File(FileError::stage(path, stage, message))
+    }
+
+    /// The mesh in `path` cannot be analysed.
+    pub fn invalid_mesh(path: &Path, source: MeshError) -> Self {
+        CliError::File(FileError::InvalidMesh {
             path: path.to_path_buf(),
-            stage,
-            message: message.to_string(),
+            source,
+        })
+    }
+}
+
+impl From<ReadError> for CliError {
+    fn from(e: ReadError) -> Self {
+        CliError::File(FileError::Read(e))
+    }
+}
+
+impl From<index::Error> for CliError {
+    fn from(e: index::Error) -> Self {
+        match e {
+            index::Error::Db { path, message } => CliError::Db { path, message },
+            index::Error::Input { path, message } => CliError::Input { path, message },
         }
+    }
+}
+
+/// A database error naming the file.
+pub fn db_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Db {
+        path: path.to_path_buf(),
+        message: e.to_string(),
     }
 }
 

@@ -2,9 +2,10 @@
 //! as a table or JSON. Every flag narrows the features; `--parts` groups them by part,
 //! `--errors` lists the parts that failed instead.
 
+use crate::common::db_error;
 use crate::common::{CliError, print_stdout};
-use crate::index_db::{db_error, open_read};
 use rusqlite::types::Value;
+use shape_terra::index::db::open_read;
 use std::path::PathBuf;
 
 /// A closed range of values; `A..B`, `A..`, `..B`, or `A` for `A` within 1%.

@@ -54,14 +54,11 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
         refuse_overwrite(&args.mesh, out)?;
     }
     let mesh = read(&args.mesh)?;
-    let validation = validate(&mesh).map_err(|source| CliError::InvalidMesh {
-        path: args.mesh.clone(),
-        source,
-    })?;
-    let bbox = mesh.bbox().ok_or_else(|| CliError::InvalidMesh {
-        path: args.mesh.clone(),
-        source: shape_terra::mesh::MeshError::Empty,
-    })?;
+    let validation =
+        validate(&mesh).map_err(|source| CliError::invalid_mesh(&args.mesh, source))?;
+    let bbox = mesh
+        .bbox()
+        .ok_or_else(|| CliError::invalid_mesh(&args.mesh, shape_terra::mesh::MeshError::Empty))?;
     let mut warnings = validation.warnings();
     if let Some(w) = shape_terra::mesh::weld::weld_soup(&mesh) {
         warnings.push(format!(

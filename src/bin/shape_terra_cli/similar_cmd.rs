@@ -1,13 +1,14 @@
 //! `shape-terra similar`: the indexed parts ranked by how alike their features are to a part's
 //! (`shape_terra::similar`: invariant to pose, numbering and meshing).
 
-use crate::batch_cmd::sha256_file;
+use crate::common::db_error;
 use crate::common::{CliError, print_stdout, read_options};
 use crate::find_cmd::round;
-use crate::index_db::{db_error, open_read};
 use crate::params_args::ParamArgs;
 use rusqlite::OptionalExtension;
 use shape_terra::Report;
+use shape_terra::index::db::open_read;
+use shape_terra::index::sha256_file;
 use shape_terra::similar::Signature;
 use std::path::{Path, PathBuf};
 

@@ -1,5 +1,6 @@
 //! The feature index (`shared/spec/index-v1.md`): its schema, opening it, and writing one part
-//! with its features in one transaction.
+//! with its features in one transaction; a part's row as JSON, for a row recognized in one
+//! process (a Dask worker) and written by another.
 //!
 //! The database runs in WAL mode with `synchronous = NORMAL`: a commit is in the log when
 //! `COMMIT` returns, so a killed process (`kill -9`) loses nothing committed and leaves no half
@@ -7,9 +8,10 @@
 //! cut may lose the last commits, never the database's consistency. Readers (`find`, `similar`,
 //! the batch's own workers checking what is indexed) do not block the writer.
 
-use crate::common::CliError;
+use super::Error;
+use crate::Report;
 use rusqlite::{Connection, OpenFlags, OptionalExtension, params};
-use shape_terra::Report;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Duration;
 
@@ -63,21 +65,21 @@ const FEATURES_COLUMNS: [&str; 12] = [
 ];
 
 /// A database error naming the file.
-pub fn db_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::Db {
+pub fn db_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Db {
         path: path.to_path_buf(),
         message: e.to_string(),
     }
 }
 
-fn configure(conn: &Connection, path: &Path) -> Result<(), CliError> {
+fn configure(conn: &Connection, path: &Path) -> Result<(), Error> {
     conn.busy_timeout(Duration::from_secs(30))
         .map_err(|e| db_error(path, e))?;
     Ok(())
 }
 
 /// Opens (creating it if need be) the index for writing: WAL, the schema, the columns checked.
-pub fn open_write(path: &Path) -> Result<Connection, CliError> {
+pub fn open_write(path: &Path) -> Result<Connection, Error> {
     let conn = Connection::open(path).map_err(|e| db_error(path, e))?;
     configure(&conn, path)?;
     conn.pragma_update(None, "journal_mode", "WAL")
@@ -92,7 +94,7 @@ pub fn open_write(path: &Path) -> Result<Connection, CliError> {
 }
 
 /// Opens an existing index for reading.
-pub fn open_read(path: &Path) -> Result<Connection, CliError> {
+pub fn open_read(path: &Path) -> Result<Connection, Error> {
     if !path.exists() {
         return Err(db_error(path, "no such file"));
     }
@@ -106,7 +108,7 @@ pub fn open_read(path: &Path) -> Result<Connection, CliError> {
     Ok(conn)
 }
 
-fn check_columns(conn: &Connection, path: &Path) -> Result<(), CliError> {
+fn check_columns(conn: &Connection, path: &Path) -> Result<(), Error> {
     for (table, want) in [
         ("parts", &PARTS_COLUMNS[..]),
         ("features", &FEATURES_COLUMNS[..]),
@@ -148,6 +150,7 @@ pub fn is_indexed(conn: &Connection, sha256: &str) -> rusqlite::Result<bool> {
 }
 
 /// What one part gave.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// Recognized.
     Ok(Box<Report>),
@@ -156,6 +159,7 @@ pub enum Outcome {
 }
 
 /// One part to write.
+#[derive(Debug, Clone, PartialEq)]
 pub struct PartRow {
     /// The path as the index records it.
     pub path: String,
@@ -165,6 +169,66 @@ pub struct PartRow {
     pub seconds: f64,
     /// The report or the error.
     pub outcome: Outcome,
+}
+
+/// A [`PartRow`] as JSON: `{"path", "sha256", "seconds", "status": "ok" | "error", "error",
+/// "report"}`, `error` null when ok, `report` (report-v1) null on error.
+#[derive(Serialize, Deserialize)]
+struct PartJson {
+    path: String,
+    sha256: String,
+    seconds: f64,
+    status: String,
+    error: Option<String>,
+    report: Option<Box<Report>>,
+}
+
+impl PartRow {
+    /// The row as one JSON object (see [`PartRow::from_json`]), to carry it between processes.
+    pub fn to_json(&self) -> String {
+        let (status, error, report) = match &self.outcome {
+            Outcome::Ok(r) => ("ok", None, Some(r.clone())),
+            Outcome::Error(m) => ("error", Some(m.clone()), None),
+        };
+        let j = PartJson {
+            path: self.path.clone(),
+            sha256: self.sha256.clone(),
+            seconds: self.seconds,
+            status: status.into(),
+            error,
+            report,
+        };
+        serde_json::to_string(&j).expect("a part row serializes")
+    }
+
+    /// The row that [`PartRow::to_json`] wrote. Floating-point values come back bit for bit
+    /// (serde_json's `float_roundtrip`), so the index holds the same numbers whichever process
+    /// recognized the part. Refuses a row without a 64-digit hex `sha256`, with an unknown
+    /// `status`, or whose `report`/`error` does not match it.
+    pub fn from_json(text: &str) -> Result<PartRow, String> {
+        let j: PartJson = serde_json::from_str(text).map_err(|e| format!("not a part row: {e}"))?;
+        if j.sha256.len() != 64 || !j.sha256.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return Err(format!(
+                "not a part row: `sha256` must be 64 hex digits, got {:?}",
+                j.sha256
+            ));
+        }
+        let outcome = match (j.status.as_str(), j.report, j.error) {
+            ("ok", Some(r), None) => Outcome::Ok(r),
+            ("error", None, Some(m)) => Outcome::Error(m.replace(['\n', '\r'], " ")),
+            (s, _, _) => {
+                return Err(format!(
+                    "not a part row: status {s:?} needs `report` (ok) or `error` (error), and only it"
+                ));
+            }
+        };
+        Ok(PartRow {
+            path: j.path,
+            sha256: j.sha256,
+            seconds: j.seconds,
+            outcome,
+        })
+    }
 }
 
 /// Writes a part and its features in one transaction. Returns false (and writes nothing) when
