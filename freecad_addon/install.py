@@ -2,6 +2,11 @@
 """Installs the Shape Terra add-on into FreeCAD's Mod folder and puts the built library next
 to it, where the add-on finds it when neither SHAPE_TERRA_LIB nor the preference is set.
 
+The add-on carries the Python package `shape_terra` (the ctypes binding, shared with `pip
+install ./python`) as the link `freecad_addon/shape_terra -> ../python/shape_terra`: linked
+with the add-on, or copied with --copy; the library goes into that package's `lib/` folder,
+where the binding looks for its bundled copy.
+
     python3 freecad_addon/install.py            # link the add-on, copy target/release/libshape_terra.so
     python3 freecad_addon/install.py --copy     # copy the add-on instead of linking it
     python3 freecad_addon/install.py --lib PATH --mod-dir DIR
@@ -76,7 +81,7 @@ def main(argv=None):
         if lib is None or not os.path.isfile(lib):
             print("error: no built library (run `cargo build --release` or pass --lib PATH)", file=sys.stderr)
             return 1
-        lib_dir = os.path.join(dest, "freecad", NAME, "lib")
+        lib_dir = os.path.join(dest, NAME, "lib")  # the shape_terra package's bundled copy
         os.makedirs(lib_dir, exist_ok=True)
         shutil.copy2(lib, os.path.join(lib_dir, LIB_NAME))
         print("copied %s -> %s" % (lib, os.path.join(lib_dir, LIB_NAME)))

@@ -1,4 +1,5 @@
-"""pytest set-up for the binding tests: plain Python, no FreeCAD.
+"""pytest set-up for the binding tests: plain Python, no FreeCAD (the binding is the Python
+package's, python/shape_terra/binding.py, reached as the add-on reaches it).
 
 The library is SHAPE_TERRA_LIB when set, else the repository's target/release or target/debug
 build (`cargo build --release` first)."""
@@ -13,7 +14,10 @@ REPO = os.path.dirname(ADDON)
 sys.path.insert(0, ADDON)
 sys.path.insert(0, os.path.join(REPO, "scripts", "fixtures"))
 
-from freecad.shape_terra import binding  # noqa: E402
+# The binding as the add-on imports it: the `shape_terra` package it carries (a link to
+# python/shape_terra), made importable by the add-on's package itself.
+import freecad.shape_terra  # noqa: E402,F401
+from shape_terra import binding  # noqa: E402
 
 
 def built_library():

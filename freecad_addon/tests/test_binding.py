@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from freecad.shape_terra import binding
+from shape_terra import binding
 
 import truth as truthio  # scripts/fixtures/truth.py: plain-python fixture readers
 
@@ -297,7 +297,7 @@ def test_the_preference_comes_before_the_bundled_copy(monkeypatch, lib):
     monkeypatch.delenv(binding.ENV_VAR, raising=False)
     assert binding.find_library(preference=lib.path) == lib.path
     origins = [o for o, _ in binding.candidate_paths("x")]
-    assert origins == ["preference setting", "copy next to the add-on"]
+    assert origins == ["preference setting", "copy bundled with the package"]
 
 
 def test_no_library_anywhere_lists_what_was_tried(monkeypatch, tmp_path):
@@ -322,13 +322,29 @@ def test_the_binding_imports_nothing_from_freecad():
 
     addon = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     code = (
-        "import sys; sys.path.insert(0, %r); from freecad.shape_terra import binding; "
+        "import sys; sys.path.insert(0, %r); import freecad.shape_terra; from shape_terra import binding; "
         "bad = [m for m in sys.modules if m.split('.')[0] in "
         "('FreeCAD', 'FreeCADGui', 'Part', 'Mesh', 'PySide', 'PySide2')]; "
         "print(bad); sys.exit(1 if bad else 0)" % addon
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_the_add_on_uses_the_python_package_s_binding_one_file():
+    """One binding: the add-on reaches python/shape_terra/binding.py (through its link), and
+    holds no copy of its own."""
+    addon = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    repo = os.path.dirname(addon)
+    want = os.path.realpath(os.path.join(repo, "python", "shape_terra", "binding.py"))
+    assert os.path.realpath(binding.__file__) == want
+    copies = []
+    for root, dirs, files in os.walk(addon):  # os.walk does not follow the link
+        copies += [os.path.join(root, f) for f in files if f == "binding.py"]
+    assert copies == []
+    import freecad.shape_terra as addon_pkg
+
+    assert os.path.realpath(os.path.join(addon_pkg.ADDON_DIR, "shape_terra", "binding.py")) == want
 
 
 def test_status_codes_match_the_header():

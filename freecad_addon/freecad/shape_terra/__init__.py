@@ -13,13 +13,38 @@ Scripting entry::
 """
 
 import os
+import sys
 
 __version__ = "0.1.0"
 
-#: Folder of this package (icons, the bundled library).
+#: Folder of this package (icons).
 PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
 #: Folder of the icons.
 ICON_DIR = os.path.join(PACKAGE_DIR, "icons")
+#: The add-on's own folder (the one in FreeCAD's Mod folder), which carries the Python package
+#: ``shape_terra`` (a link to the repository's ``python/shape_terra``, copied by ``install.py
+#: --copy``): the one ctypes binding, shared with ``pip install ./python``.
+ADDON_DIR = os.path.dirname(os.path.dirname(PACKAGE_DIR))
+
+
+def _use_shared_package():
+    """Makes ``import shape_terra`` give the package the add-on carries, so that the add-on runs
+    the binding it was installed with even when another version is pip-installed. Without a
+    carried copy, a pip-installed ``shape_terra`` is used."""
+    if not os.path.isfile(os.path.join(ADDON_DIR, "shape_terra", "__init__.py")):
+        return
+    if sys.path[:1] != [ADDON_DIR]:
+        if ADDON_DIR in sys.path:
+            sys.path.remove(ADDON_DIR)
+        sys.path.insert(0, ADDON_DIR)
+    m = sys.modules.get("shape_terra")
+    if m is not None and getattr(m, "__file__", None) is None:
+        # A namespace package (the Mod folder's `shape_terra` directory itself) imported
+        # earlier: not the package, forget it.
+        del sys.modules["shape_terra"]
+
+
+_use_shared_package()
 
 
 def recognize(obj, **params):

@@ -132,7 +132,7 @@ class SetLibraryCommand:
     def Activated(self):
         from PySide import QtGui
 
-        from . import binding
+        from shape_terra import binding
 
         path, _ = QtGui.QFileDialog.getOpenFileName(
             Gui.getMainWindow(), "Shape Terra library", core.library_preference() or os.path.expanduser("~"),

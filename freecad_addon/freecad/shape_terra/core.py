@@ -18,7 +18,7 @@ import threading
 
 import FreeCAD as App
 
-from . import binding
+from shape_terra import binding
 
 #: Where the add-on's preferences live (the library path, the last parameters).
 PREF_PATH = "User parameter:BaseApp/Preferences/Mod/ShapeTerra"

@@ -12,7 +12,9 @@ import FreeCAD as App
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-from . import binding, core
+from shape_terra import binding
+
+from . import core
 
 POLL_MS = 100
 

@@ -8,7 +8,8 @@ import unittest
 
 import FreeCAD as App
 
-from freecad.shape_terra import binding, core
+from freecad.shape_terra import core
+from shape_terra import binding
 from freecad.shape_terra.tests import util
 
 

@@ -1,13 +1,19 @@
 """ctypes binding of the Shape Terra C ABI (``include/shape_terra.h``).
 
-This module imports nothing from FreeCAD, so it works from any Python 3 (plain pytest, a
-script, FreeCAD's own interpreter). It turns the C ABI into three things:
+The one binding of the library: the Python package (``import shape_terra``) is built on it, and
+the FreeCAD add-on imports it from that package (``freecad_addon/shape_terra`` is a link to
+``python/shape_terra``). It imports nothing from FreeCAD and needs nothing beyond the standard
+library (NumPy arrays are taken when NumPy is there), so it works from any Python 3: plain
+pytest, a script, a Dask worker, FreeCAD's own interpreter. It turns the C ABI into:
 
 * :func:`find_library` / :func:`load`: locate and open ``libshape_terra.so``;
 * :class:`Params`: the recognition parameters by name, sent to the library as JSON
   (``st_params_set_json``); names, checks and defaults are the library's own;
 * :meth:`Library.recognize`: positions and triangles in, the report-v1 document (a ``dict``)
-  out, with a progress callback that may cancel.
+  out, with a progress callback that may cancel;
+* the pieces of a batch (:meth:`Library.list_inputs`, :meth:`Library.recognize_part`,
+  :meth:`Library.open_index`): the file selection, part rows and index writer of ``shape-terra
+  batch`` itself, for batches run elsewhere (``shape_terra.dask``).
 
 Every failure of the library surfaces as a :class:`ShapeTerraError` carrying the status name
 and the message of ``st_last_error()``; a cancelled run raises :class:`CancelledError`.
@@ -29,7 +35,8 @@ LIB_NAME = {"win32": "shape_terra.dll", "darwin": "libshape_terra.dylib"}.get(
     sys.platform, "libshape_terra.so"
 )
 
-#: Folder next to this file where ``install.py`` copies the built library.
+#: Folder next to this file holding the bundled library: the wheel's copy (``pip install``) or
+#: the one the add-on's ``install.py`` places there.
 BUNDLED_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib")
 
 # st_status values, in the order of include/shape_terra.h.
@@ -78,7 +85,8 @@ def candidate_paths(preference: Optional[str] = None):
     1. the environment variable ``SHAPE_TERRA_LIB``;
     2. ``preference``: the path stored in FreeCAD's preferences (the FreeCAD layer reads it and
        passes it in, so this module stays free of FreeCAD);
-    3. the copy that ``install.py`` placed in ``lib/`` next to this file.
+    3. the copy in ``lib/`` next to this file: bundled by ``pip install``, or placed by the
+       add-on's ``install.py``.
     """
     out = []
     env = os.environ.get(ENV_VAR)
@@ -86,7 +94,7 @@ def candidate_paths(preference: Optional[str] = None):
         out.append(("environment variable %s" % ENV_VAR, env))
     if preference:
         out.append(("preference setting", preference))
-    out.append(("copy next to the add-on", os.path.join(BUNDLED_DIR, LIB_NAME)))
+    out.append(("copy bundled with the package", os.path.join(BUNDLED_DIR, LIB_NAME)))
     return out
 
 
@@ -110,7 +118,8 @@ def find_library(preference: Optional[str] = None) -> str:
             )
     raise LibraryNotFoundError(
         "the Shape Terra library (%s) was not found; tried %s. Build it with "
-        "`cargo build --release` and set %s, the add-on preference, or run install.py"
+        "`cargo build --release` and set %s or the add-on preference, run the add-on's install.py, "
+        "or `pip install ./python`"
         % (LIB_NAME, "; ".join(tried), ENV_VAR)
     )
 
@@ -189,6 +198,34 @@ class Library:
         self.st_recognize = fn("st_recognize", ctypes.c_int, c_p, c_p, PROGRESS_FN, c_p, pp)
         self.st_report_json = fn("st_report_json", ctypes.c_char_p, c_p)
         self.st_report_free = fn("st_report_free", None, c_p)
+        # The batch's pieces (index-v1); optional so that recognition works with a library that
+        # predates them (an error then names what is missing when they are used).
+        cpp = ctypes.POINTER(ctypes.c_char_p)
+        size = ctypes.c_size_t
+        self.st_inputs_list = fn("st_inputs_list", ctypes.c_int, cpp, size, pp, optional=True)
+        self.st_inputs_count = fn("st_inputs_count", size, c_p, optional=True)
+        self.st_inputs_file = fn("st_inputs_file", ctypes.c_char_p, c_p, size, optional=True)
+        self.st_inputs_path = fn("st_inputs_path", ctypes.c_char_p, c_p, size, optional=True)
+        self.st_inputs_warning_count = fn("st_inputs_warning_count", size, c_p, optional=True)
+        self.st_inputs_warning = fn("st_inputs_warning", ctypes.c_char_p, c_p, size, optional=True)
+        self.st_inputs_free = fn("st_inputs_free", None, c_p, optional=True)
+        self.st_part_recognize = fn(
+            "st_part_recognize", ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, c_p, pp,
+            optional=True,
+        )
+        self.st_part_json = fn("st_part_json", ctypes.c_char_p, c_p, optional=True)
+        self.st_part_free = fn("st_part_free", None, c_p, optional=True)
+        self.st_index_open = fn("st_index_open", ctypes.c_int, ctypes.c_char_p, pp, optional=True)
+        self.st_index_contains = fn(
+            "st_index_contains", ctypes.c_int, c_p, ctypes.c_char_p, ctypes.POINTER(ctypes.c_bool), optional=True
+        )
+        self.st_index_insert_part = fn(
+            "st_index_insert_part", ctypes.c_int, c_p, ctypes.c_char_p, ctypes.POINTER(ctypes.c_bool), optional=True
+        )
+        self.st_index_delete_errors = fn(
+            "st_index_delete_errors", ctypes.c_int, c_p, ctypes.POINTER(size), optional=True
+        )
+        self.st_index_free = fn("st_index_free", None, c_p, optional=True)
 
     # -- helpers -------------------------------------------------------------------------
 
@@ -218,28 +255,17 @@ class Library:
         self._check(status, "reading %s" % path)
         return MeshHandle(self, out)
 
-    def mesh_from_arrays(self, xyz: Sequence[float], triangles: Sequence[int]) -> "MeshHandle":
-        """A mesh from flat sequences: ``xyz`` = x0, y0, z0, x1, ...; ``triangles`` = a0, b0,
-        c0, a1, ... (zero-based vertex indices)."""
-        if len(xyz) % 3 or len(triangles) % 3:
-            raise ShapeTerraError(
-                "xyz and triangles must hold multiples of 3 numbers (got %d and %d)" % (len(xyz), len(triangles))
-            )
-        xs = array.array("d", xyz)
-        try:
-            ts = array.array("I" if array.array("I").itemsize == 4 else "L", triangles)
-        except OverflowError as e:
-            raise ShapeTerraError("triangle indices must be non-negative 32-bit integers: %s" % e)
-        px = (ctypes.c_double * len(xs)).from_buffer(xs) if len(xs) else None
-        pt = (ctypes.c_uint32 * len(ts)).from_buffer(ts) if len(ts) else None
+    def mesh_from_arrays(self, xyz, triangles) -> "MeshHandle":
+        """A mesh from arrays: ``xyz`` the vertex positions and ``triangles`` the zero-based
+        vertex indices of each triangle, either flat (x0, y0, z0, x1, ... and a0, b0, c0, a1,
+        ...) or one row of 3 per vertex / triangle (sequences of triples or NumPy arrays of
+        shape (n, 3)). The arrays are copied by the library."""
+        xs = _flat_array(xyz, "xyz", "d")
+        ts = _flat_array(triangles, "triangles", "I")
+        px = _pointer(xs, ctypes.c_double)
+        pt = _pointer(ts, ctypes.c_uint32)
         out = ctypes.c_void_p()
-        status = self.st_mesh_from_arrays(
-            ctypes.cast(px, ctypes.POINTER(ctypes.c_double)),
-            len(xs) // 3,
-            ctypes.cast(pt, ctypes.POINTER(ctypes.c_uint32)),
-            len(ts) // 3,
-            ctypes.byref(out),
-        )
+        status = self.st_mesh_from_arrays(px, len(xs) // 3, pt, len(ts) // 3, ctypes.byref(out))
         self._check(status, "building the mesh")
         return MeshHandle(self, out)
 
@@ -349,6 +375,174 @@ class Library:
         """:meth:`mesh_read` then :meth:`recognize`, freeing the mesh afterwards."""
         with self.mesh_read(path) as m:
             return self.recognize(m, params, progress, cancel)
+
+
+    # -- batches (index-v1) -----------------------------------------------------------
+
+    def _need(self, name):
+        f = getattr(self, name)
+        if f is None:
+            raise ShapeTerraError(
+                "%s does not export %s: rebuild the library (`cargo build --release`) or "
+                "reinstall the package" % (self.path, name)
+            )
+        return f
+
+    def list_inputs(self, paths):
+        """The mesh files that ``paths`` name, as ``shape-terra batch PATH...`` selects them
+        (folders searched recursively in name order for the mesh extensions, files taken
+        whatever their name, glob patterns expanded). Returns ``(inputs, warnings)``: a list of
+        ``(file, path)`` pairs, ``file`` to open and ``path`` as the index records it, and the
+        warnings (patterns that matched nothing)."""
+        if isinstance(paths, (str, bytes, os.PathLike)):
+            paths = [paths]
+        enc = [os.fsencode(p) for p in paths]
+        arr = (ctypes.c_char_p * len(enc))(*enc)
+        out = ctypes.c_void_p()
+        self._check(self._need("st_inputs_list")(arr, len(enc), ctypes.byref(out)), "listing the inputs")
+        h = out
+        try:
+            n = self.st_inputs_count(h)
+            inputs = [
+                (os.fsdecode(self.st_inputs_file(h, k)), self.st_inputs_path(h, k).decode("utf-8", "replace"))
+                for k in range(n)
+            ]
+            warnings = [
+                self.st_inputs_warning(h, k).decode("utf-8", "replace") for k in range(self.st_inputs_warning_count(h))
+            ]
+        finally:
+            self.st_inputs_free(h)
+        return inputs, warnings
+
+    def recognize_part(self, file, path, sha256=None, params=None) -> str:
+        """One part of a batch recognized as ``shape-terra batch`` does it: the part's row of
+        the index as JSON text (``path``, ``sha256``, ``seconds``, ``status``, ``error``,
+        ``report``). A file that cannot be read or analysed gives a row with its error, not an
+        exception; :class:`ShapeTerraError` is raised only when the file cannot be opened to be
+        hashed (``sha256`` not given) or for bad arguments."""
+        ph = self._make_params(params or Params())
+        out = ctypes.c_void_p()
+        try:
+            status = self._need("st_part_recognize")(
+                os.fsencode(file),
+                str(path).encode("utf-8"),
+                sha256.encode("ascii") if sha256 else None,
+                ph,
+                ctypes.byref(out),
+            )
+            self._check(status, "recognizing %s" % file)
+            try:
+                return self.st_part_json(out).decode("utf-8")
+            finally:
+                self.st_part_free(out)
+        finally:
+            self.st_params_free(ph)
+
+    def open_index(self, db) -> "Index":
+        """The feature index (SQLite, index-v1) ``db`` open for writing, created if missing, as
+        ``shape-terra batch --db`` opens it."""
+        out = ctypes.c_void_p()
+        self._check(self._need("st_index_open")(os.fsencode(db), ctypes.byref(out)), "opening %s" % db)
+        return Index(self, out)
+
+
+class Index:
+    """An index-v1 database open for writing, with the writer of ``shape-terra batch``. Close it
+    with :meth:`close` or ``with``."""
+
+    def __init__(self, lib: Library, handle: ctypes.c_void_p):
+        self._lib = lib
+        self._h = handle
+
+    def _handle(self):
+        if not self._h:
+            raise ShapeTerraError("the index is closed")
+        return self._h
+
+    def contains(self, sha256: str) -> bool:
+        """Whether a part with these bytes (hex SHA-256) is indexed."""
+        found = ctypes.c_bool()
+        st = self._lib.st_index_contains(self._handle(), sha256.encode("ascii"), ctypes.byref(found))
+        self._lib._check(st, "reading the index")
+        return bool(found.value)
+
+    def insert_part(self, part_json: str) -> bool:
+        """Writes a part row (as :meth:`Library.recognize_part` gives it) with its features in
+        one transaction; False when a part with the same bytes was indexed already."""
+        done = ctypes.c_bool()
+        st = self._lib.st_index_insert_part(self._handle(), part_json.encode("utf-8"), ctypes.byref(done))
+        self._lib._check(st, "writing the index")
+        return bool(done.value)
+
+    def delete_errors(self) -> int:
+        """Deletes the parts recorded as failed (so that a run retries them); how many."""
+        n = ctypes.c_size_t()
+        self._lib._check(self._lib.st_index_delete_errors(self._handle(), ctypes.byref(n)), "writing the index")
+        return n.value
+
+    def close(self):
+        """Closes the database (idempotent)."""
+        if self._h:
+            self._lib.st_index_free(self._h)
+            self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def _flat_array(values, name, code):
+    """``values`` (flat, rows of 3, or a NumPy array) as a flat C array of doubles (``code``
+    "d") or of uint32 (``code`` "I"): a contiguous NumPy array when NumPy is there, else an
+    ``array.array``. Checks the length, and for indices the range, naming ``name``."""
+    np = None
+    if hasattr(values, "__array__") or type(values).__module__.startswith("numpy"):
+        import numpy as np  # only when given NumPy data
+    if np is not None:
+        a = np.asarray(values)
+        if a.ndim == 2 and a.shape[1] != 3 or a.ndim not in (1, 2):
+            raise ShapeTerraError("%s must be flat or of shape (n, 3), got shape %s" % (name, a.shape))
+        a = a.reshape(-1)
+        if code == "I":
+            if a.size and a.dtype.kind not in "iu":
+                raise ShapeTerraError("%s must hold integers, got %s" % (name, a.dtype))
+            if a.size and (a.min() < 0 or a.max() > 0xFFFFFFFF):
+                raise ShapeTerraError("%s must be non-negative 32-bit integers" % name)
+            a = np.ascontiguousarray(a, dtype=np.uint32)
+        else:
+            a = np.ascontiguousarray(a, dtype=np.float64)
+    else:
+        seq = list(values)
+        if seq and isinstance(seq[0], (list, tuple)):
+            if any(len(r) != 3 for r in seq):
+                raise ShapeTerraError("%s: every row must hold 3 numbers" % name)
+            seq = [c for r in seq for c in r]
+        try:
+            a = array.array(code if code == "d" or array.array("I").itemsize == 4 else "L", seq)
+        except (OverflowError, TypeError) as e:
+            what = "non-negative 32-bit integers" if code == "I" else "numbers"
+            raise ShapeTerraError("%s must hold %s: %s" % (name, what, e))
+    if len(a) % 3:
+        raise ShapeTerraError("%s must hold multiples of 3 numbers (got %d)" % (name, len(a)))
+    return a
+
+
+def _pointer(a, ctype):
+    """A ctypes pointer to the data of a flat array from :func:`_flat_array` (NULL when empty).
+    The array must outlive the call that uses the pointer."""
+    if not len(a):
+        return ctypes.POINTER(ctype)()
+    if isinstance(a, array.array):
+        return ctypes.cast((ctype * len(a)).from_buffer(a), ctypes.POINTER(ctype))
+    return a.ctypes.data_as(ctypes.POINTER(ctype))
 
 
 class MeshHandle:
