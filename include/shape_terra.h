@@ -3,8 +3,8 @@
  * The C interface of the Rust library (libshape_terra.so / libshape_terra.a).
  *
  * Conventions
- * - Every symbol starts with st_. Handles (st_mesh, st_params, st_report) are opaque; each has
- *   a *_free that accepts NULL.
+ * - Every symbol starts with st_. Handles (st_mesh, st_params, st_report, and for batches
+ *   st_inputs, st_part, st_index) are opaque; each has a *_free that accepts NULL.
  * - A function that can fail returns st_status (ST_OK = 0) and writes its result through an
  *   out pointer, which it sets to NULL first; st_last_error() then holds a message.
  * - Every function checks its pointer arguments (NULL -> ST_ERR_INVALID_ARGUMENT, or NULL/0
@@ -17,7 +17,8 @@
  * - st_mesh:   immutable once made; may be shared by any number of threads.
  * - st_params: may be read by several threads at once (e.g. passed to concurrent
  *              st_recognize calls) but must not be modified while another thread uses it.
- * - st_report: immutable; may be shared by any number of threads.
+ * - st_report, st_inputs, st_part: immutable; may be shared by any number of threads.
+ * - st_index:  calls on one index are serialised by a lock; threads may share it.
  * - st_last_error: per thread (thread-local); valid until the next failing call on the
  *              same thread.
  * - st_recognize calls the progress callback on the calling thread only.

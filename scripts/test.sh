@@ -3,7 +3,9 @@
 # tests need (apt and pip), then runs rustfmt and clippy, the Rust tests (unit, integration, C
 # and C++ harness),
 # the header drift check, the fixture regeneration check, the recognition floor over a set of
-# fixtures, the MeshLab and binding tests in Python and the FreeCAD add-on's tests.
+# fixtures, the MeshLab and binding tests in Python, the Python package (pip-installed into a
+# venv: its functions and the Dask batch against `shape-terra batch`) and the FreeCAD add-on's
+# tests.
 #
 #   scripts/test.sh            everything
 #   SKIP_INSTALL=1 scripts/test.sh   skip apt/pip (a machine set up already)
@@ -19,10 +21,12 @@ if [ -z "${SKIP_INSTALL:-}" ]; then
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq -o DPkg::Lock::Timeout=900 \
     freecad openscad libopenmesh-dev libcgal-dev libeigen3-dev pkg-config cmake g++ \
-    valgrind xvfb xauth python3-pytest python3-numpy libgl1 libglx0 libopengl0 libglib2.0-0 \
+    valgrind xvfb xauth python3-pytest python3-numpy python3-venv libgl1 libglx0 libopengl0 libglib2.0-0 \
     libfontconfig1 libfreetype6 libx11-6 libxcb1 libpng16-16 >/dev/null
   log "install python packages"
-  python3 -m pip install --quiet --disable-pip-version-check numpy scipy pymeshlab pytest
+  # dask[distributed]: the Python package's Dask batch and its LocalCluster test.
+  python3 -m pip install --quiet --disable-pip-version-check numpy scipy pymeshlab pytest \
+    "dask[distributed]"
   log "install cbindgen (generates the C header), clippy and rustfmt"
   command -v cbindgen >/dev/null || cargo install cbindgen --version 0.29.4 --locked --quiet
   # Already there with a default rustup profile; added otherwise (needs the rustup server).
@@ -61,6 +65,25 @@ step "fixtures regenerate and match" scripts/fixtures/check.sh
 step "recognition floor (F1 on every family and variant, scans included)" \
   python3 scripts/eval.py --min-f1 0.95 --jobs 2
 step "Python: MeshLab reads our PLY, the fixture check" python3 -m pytest -q tests/python
+# `pip install ./python` into a fresh venv (the base's numpy, pytest and dask visible), bundling
+# the library built above rather than compiling the crate again (SHAPE_TERRA_PREBUILT_LIB; a
+# plain `pip install ./python` runs cargo itself); then its tests against the installed package
+# and its bundled library (SHAPE_TERRA_LIB unset): the two functions against the CLI, and the
+# Dask batch on a LocalCluster of 2 worker processes against `shape-terra batch --jobs 2`.
+python_package() {
+  local tmp rc target=${CARGO_TARGET_DIR:-target}
+  case $target in /*) ;; *) target=$PWD/$target ;; esac
+  tmp=$(mktemp -d)
+  python3 -m venv --system-site-packages "$tmp/venv" &&
+    SHAPE_TERRA_PREBUILT_LIB="$target/release/libshape_terra.so" \
+      "$tmp/venv/bin/pip" install --quiet --disable-pip-version-check ./python &&
+    env -u SHAPE_TERRA_LIB SHAPE_TERRA_EXPECT_INSTALLED=1 \
+      "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider python/tests
+  rc=$?
+  rm -rf "$tmp"
+  return $rc
+}
+step "Python package: pip install ./python in a venv, its tests, the Dask batch" python_package
 step "FreeCAD add-on" scripts/freecad_tests.sh
 
 steps=$((steps + passed))

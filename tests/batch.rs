@@ -749,3 +749,105 @@ fn the_c_abi_batch_writes_the_index_of_shape_terra_batch() {
     assert!(last_error().contains("cannot read"), "{}", last_error());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The batch's C ABI refuses NULL and malformed arguments with a status and a message, frees
+/// NULL as a no-op, and refuses a database that is not an index.
+#[test]
+fn the_batch_abi_refuses_bad_arguments_with_a_message() {
+    use shape_terra::ffi::*;
+    use std::ffi::{CStr, CString};
+    use std::ptr;
+    let last_error = || {
+        unsafe { CStr::from_ptr(st_last_error()) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    let invalid = st_status::ST_ERR_INVALID_ARGUMENT;
+    let mut inputs = ptr::null_mut();
+    assert_eq!(
+        unsafe { st_inputs_list(ptr::null(), 1, &mut inputs) },
+        invalid
+    );
+    let nulls = [ptr::null()];
+    assert_eq!(
+        unsafe { st_inputs_list(nulls.as_ptr(), 1, &mut inputs) },
+        invalid
+    );
+    assert!(
+        last_error().contains("paths[0] is NULL"),
+        "{}",
+        last_error()
+    );
+    // No paths: an empty list.
+    assert_eq!(
+        unsafe { st_inputs_list(ptr::null(), 0, &mut inputs) },
+        st_status::ST_OK
+    );
+    assert_eq!(unsafe { st_inputs_count(inputs) }, 0);
+    assert!(unsafe { st_inputs_path(inputs, 0) }.is_null());
+    unsafe { st_inputs_free(inputs) };
+    assert_eq!(unsafe { st_inputs_count(ptr::null()) }, 0);
+
+    let file = CString::new(p(&fixtures().join("combo/disk_mix.raw.ply"))).unwrap();
+    let mut part = ptr::null_mut();
+    let status = unsafe {
+        st_part_recognize(
+            file.as_ptr(),
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            &mut part,
+        )
+    };
+    assert_eq!(status, invalid);
+    assert!(last_error().contains("`path` is NULL"), "{}", last_error());
+    let short = CString::new("abc").unwrap();
+    let status = unsafe {
+        st_part_recognize(
+            file.as_ptr(),
+            file.as_ptr(),
+            short.as_ptr(),
+            ptr::null(),
+            &mut part,
+        )
+    };
+    assert_eq!(status, invalid);
+    assert!(last_error().contains("64 hex digits"), "{}", last_error());
+    assert!(part.is_null());
+    assert!(unsafe { st_part_json(ptr::null()) }.is_null());
+
+    let dir = scratch("abi-bad");
+    let not_index = dir.join("other.sqlite");
+    Connection::open(&not_index)
+        .unwrap()
+        .execute_batch("CREATE TABLE parts (id INTEGER PRIMARY KEY);")
+        .unwrap();
+    let db = CString::new(p(&not_index)).unwrap();
+    let mut index = ptr::null_mut();
+    assert_eq!(
+        unsafe { st_index_open(db.as_ptr(), &mut index) },
+        st_status::ST_ERR_IO
+    );
+    assert!(index.is_null());
+    assert!(
+        last_error().contains("not a feature index"),
+        "{}",
+        last_error()
+    );
+    let mut found = false;
+    let sha = CString::new("00").unwrap();
+    assert_eq!(
+        unsafe { st_index_contains(ptr::null(), sha.as_ptr(), &mut found) },
+        invalid
+    );
+    assert_eq!(
+        unsafe { st_index_insert_part(ptr::null(), sha.as_ptr(), ptr::null_mut()) },
+        invalid
+    );
+    unsafe {
+        st_inputs_free(ptr::null_mut());
+        st_part_free(ptr::null_mut());
+        st_index_free(ptr::null_mut());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
