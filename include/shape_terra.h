@@ -400,6 +400,17 @@ st_status st_index_insert_part(const st_index *index, const char *part_json, boo
 st_status st_index_delete_errors(const st_index *index, size_t *deleted);
 
 /**
+ * Writes `*out` = whether the parts indexed before were recognized with other parameters than
+ * `params` (NULL: the defaults), the solver's `threads` and the region aside: `shape-terra
+ * batch` then warns that those parts are skipped, not recognized again. False for an index
+ * with no report yet.
+ *
+ * # Safety
+ * `index` is NULL or a live index, `params` NULL or a live handle, `out` NULL or writable.
+ */
+st_status st_index_params_differ(const st_index *index, const st_params *params, bool *out);
+
+/**
  * Closes an index; NULL is allowed and does nothing.
  *
  * # Safety

@@ -225,6 +225,9 @@ class Library:
         self.st_index_delete_errors = fn(
             "st_index_delete_errors", ctypes.c_int, c_p, ctypes.POINTER(size), optional=True
         )
+        self.st_index_params_differ = fn(
+            "st_index_params_differ", ctypes.c_int, c_p, c_p, ctypes.POINTER(ctypes.c_bool), optional=True
+        )
         self.st_index_free = fn("st_index_free", None, c_p, optional=True)
 
     # -- helpers -------------------------------------------------------------------------
@@ -473,6 +476,19 @@ class Index:
         st = self._lib.st_index_insert_part(self._handle(), part_json.encode("utf-8"), ctypes.byref(done))
         self._lib._check(st, "writing the index")
         return bool(done.value)
+
+    def params_differ(self, params=None) -> bool:
+        """Whether the parts indexed before were recognized with other parameters than
+        ``params`` (a :class:`Params`; threads and region aside): a run skips them all the
+        same, and ``shape-terra batch`` warns."""
+        ph = self._lib._make_params(params or Params())
+        try:
+            out = ctypes.c_bool()
+            st = self._lib.st_index_params_differ(self._handle(), ph, ctypes.byref(out))
+            self._lib._check(st, "reading the index")
+            return bool(out.value)
+        finally:
+            self._lib.st_params_free(ph)
 
     def delete_errors(self) -> int:
         """Deletes the parts recorded as failed (so that a run retries them); how many."""

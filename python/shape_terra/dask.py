@@ -114,6 +114,8 @@ def batch(client, paths, db, *, retry_errors=False, window=None, progress=None, 
     with lib.open_index(db) as index:
         if retry_errors:
             index.delete_errors()
+        if index.params_differ(binding.Params(**params)):
+            warn("%s: parts indexed before used other parameters; those are skipped, not recognized again" % db)
         # 1. Hash on the workers (they see the files), then skip what is indexed.
         hashes = client.gather(client.map(_sha256, [f for f, _ in inputs], pure=False))
         todo, seen = [], set()

@@ -87,7 +87,7 @@ def dump(db):
     return parts, features
 
 
-def test_the_dask_batch_writes_the_index_of_the_local_batch(client, folder, cli, tmp_path):
+def test_the_dask_batch_writes_the_index_of_the_local_batch(client, folder, cli, tmp_path, capsys):
     local_db, dask_db = str(tmp_path / "local.sqlite"), str(tmp_path / "dask.sqlite")
     t0 = time.monotonic()
     subprocess.run(
@@ -113,6 +113,15 @@ def test_the_dask_batch_writes_the_index_of_the_local_batch(client, folder, cli,
     # A rerun skips what is indexed; retry_errors recognizes the failed part again.
     again = shape_terra.dask.batch(client, [str(folder)], dask_db, skip_heat=True, quiet=True)
     assert (again["indexed"], again["failed"], again["skipped"]) == (0, 0, len(PARTS) + 1)
+    # Other parameters: the parts are skipped all the same, with the batch's warning.
+    lib = shape_terra.load()
+    with lib.open_index(dask_db) as index:
+        assert not index.params_differ(shape_terra.Params(skip_heat=True, threads=3))
+        assert index.params_differ(shape_terra.Params(skip_heat=True, similarity=0.9))
+    capsys.readouterr()
+    other = shape_terra.dask.batch(client, [str(folder)], dask_db, skip_heat=True, similarity=0.9)
+    assert other["skipped"] == len(PARTS) + 1
+    assert "used other parameters" in capsys.readouterr().err
     retried = shape_terra.dask.batch(client, [str(folder)], dask_db, skip_heat=True, quiet=True, retry_errors=True)
     assert (retried["indexed"], retried["failed"], retried["skipped"]) == (0, 1, len(PARTS))
     assert dump(dask_db) == dask

@@ -379,6 +379,33 @@ pub unsafe extern "C" fn st_index_delete_errors(
     })
 }
 
+/// Writes `*out` = whether the parts indexed before were recognized with other parameters than
+/// `params` (NULL: the defaults), the solver's `threads` and the region aside: `shape-terra
+/// batch` then warns that those parts are skipped, not recognized again. False for an index
+/// with no report yet.
+///
+/// # Safety
+/// `index` is NULL or a live index, `params` NULL or a live handle, `out` NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_index_params_differ(
+    index: *const st_index,
+    params: *const st_params,
+    out: *mut bool,
+) -> st_status {
+    ffi_guard!("st_index_params_differ", [index, out], {
+        let default_params;
+        let p: &Params = if params.is_null() {
+            default_params = Params::default();
+            &default_params
+        } else {
+            unsafe { &(*params).params }
+        };
+        let differ = unsafe { &*index }.with(|c| index::db::params_differ(c, p))?;
+        unsafe { *out = differ };
+        Ok(st_status::ST_OK)
+    })
+}
+
 /// Closes an index; NULL is allowed and does nothing.
 ///
 /// # Safety

@@ -297,6 +297,25 @@ pub fn delete_errors(conn: &Connection) -> rusqlite::Result<usize> {
     conn.execute("DELETE FROM parts WHERE status = 'error'", [])
 }
 
+/// The warning of a run whose parameters differ from those of the parts indexed before.
+pub const PARAMS_DIFFER: &str =
+    "parts indexed before used other parameters; those are skipped, not recognized again";
+
+/// Whether the parts indexed before (the first one with a report) were recognized with other
+/// parameters than `params`, the solver's `threads` and the region aside (they do not change
+/// what is found): a run then skips them without recognizing them again, and says so.
+pub fn params_differ(conn: &Connection, params: &crate::Params) -> rusqlite::Result<bool> {
+    let Some(mut before) = indexed_params(conn)? else {
+        return Ok(false);
+    };
+    let mut now = params.to_json();
+    for m in [&mut now, &mut before] {
+        m.remove("threads");
+        m.remove("region_vertices");
+    }
+    Ok(now != before)
+}
+
 /// The parameters of one part indexed with a report, if any (to warn when a run's differ).
 pub fn indexed_params(
     conn: &Connection,

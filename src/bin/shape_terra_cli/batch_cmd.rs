@@ -143,19 +143,12 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<(), CliError> {
     if args.retry_errors {
         index_db::delete_errors(&conn).map_err(|e| db_error(&args.db, e))?;
     }
-    if let Some(indexed) = index_db::indexed_params(&conn).map_err(|e| db_error(&args.db, e))? {
-        let mut now = params.to_json();
-        let mut before = indexed;
-        for m in [&mut now, &mut before] {
-            m.remove("threads");
-            m.remove("region_vertices");
-        }
-        if now != before {
-            eprintln!(
-                "shape-terra: warning: {}: parts indexed before used other parameters; those are skipped, not recognized again",
-                args.db.display()
-            );
-        }
+    if index_db::params_differ(&conn, &params).map_err(|e| db_error(&args.db, e))? {
+        eprintln!(
+            "shape-terra: warning: {}: {}",
+            args.db.display(),
+            index_db::PARAMS_DIFFER
+        );
     }
 
     let (input_tx, input_rx) = sync_channel::<Input>(2 * jobs);
