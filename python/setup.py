@@ -65,8 +65,15 @@ class BuildPyWithLibrary(build_py):
         lib = built_library()
         dest = os.path.join(self.build_lib, "shape_terra", "lib")
         os.makedirs(dest, exist_ok=True)
-        shutil.copy2(lib, os.path.join(dest, LIB_NAME))
-        print("shape-terra: bundled %s" % lib, flush=True)
+        bundled = os.path.join(dest, LIB_NAME)
+        shutil.copy2(lib, bundled)
+        # The release profile keeps line tables for backtraces and profilers (debug = 1): the
+        # library is 46 MB with them, 8 MB without. The wheel's copy drops them (the exported
+        # symbols stay: ctypes needs them).
+        strip = shutil.which("strip")
+        if strip and sys.platform.startswith("linux"):
+            subprocess.run([strip, "--strip-debug", bundled], check=True)
+        print("shape-terra: bundled %s (%.1f MB)" % (lib, os.path.getsize(bundled) / 1e6), flush=True)
 
 
 class PlatformWheel(bdist_wheel):

@@ -524,7 +524,7 @@ def _flat_array(values, name, code):
         import numpy as np  # only when given NumPy data
     if np is not None:
         a = np.asarray(values)
-        if a.ndim == 2 and a.shape[1] != 3 or a.ndim not in (1, 2):
+        if (a.ndim == 2 and a.shape[1] != 3) or a.ndim not in (1, 2):
             raise ShapeTerraError("%s must be flat or of shape (n, 3), got shape %s" % (name, a.shape))
         a = a.reshape(-1)
         if code == "I":

@@ -128,14 +128,17 @@ def test_the_dask_batch_writes_the_index_of_the_local_batch(client, folder, cli,
 
 
 def test_the_dask_batch_with_the_heat_stages_too(client, folder, cli, tmp_path):
-    """The default method (heat stages) on two parts: the same rows as the local batch."""
+    """The heat stages run (heat_stages always) on two parts: the same rows as the local batch."""
     sub = tmp_path / "two"
     sub.mkdir()
     for rel in ["combo/disk_mix.raw.ply", "through/through_circle.raw.ply"]:
         shutil.copy(folder / rel, sub / os.path.basename(rel))
     local_db, dask_db = str(tmp_path / "local.sqlite"), str(tmp_path / "dask.sqlite")
-    subprocess.run([cli, "batch", str(sub), "--db", local_db, "--jobs", "2", "--threads", "1", "--quiet"], check=True)
-    summary = shape_terra.dask.batch(client, [str(sub / "*.ply")], dask_db, quiet=True)
+    subprocess.run(
+        [cli, "batch", str(sub), "--db", local_db, "--jobs", "2", "--threads", "1", "--heat-stages", "always", "--quiet"],
+        check=True,
+    )
+    summary = shape_terra.dask.batch(client, [str(sub / "*.ply")], dask_db, quiet=True, heat_stages="always")
     assert summary["indexed"] == 2
     local, dask = dump(local_db), dump(dask_db)
     # the pattern records the paths as matched, the folder relative to it
@@ -144,6 +147,8 @@ def test_the_dask_batch_with_the_heat_stages_too(client, folder, cli, tmp_path):
     for p, v in dask[0].items():
         want = local[0][os.path.basename(p)]
         v, want = list(v), list(want)
+        assert v[-1]["params"]["heat_stages"] == "always"
+        assert not any("did not run" in w for w in v[-1].get("warnings", []))
         v[-1]["input"]["path"] = want[-1]["input"]["path"] = ""
         assert v == want
 

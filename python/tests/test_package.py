@@ -49,9 +49,12 @@ def test_recognize_file_gives_the_report_of_the_cli(cli, fixtures_dir):
     want = cli_report(cli, path, "--skip-heat")
     assert comparable(got) == comparable(want)
     assert len(got["features"]) > 0
-    # the default method, with its heat stages
+    # the default, and with the heat stages run whatever the faces explain
     path = os.path.join(fixtures_dir, "through", "through_circle.raw.ply")
     assert comparable(shape_terra.recognize_file(path)) == comparable(cli_report(cli, path))
+    got = shape_terra.recognize_file(path, heat_stages="always")
+    assert comparable(got) == comparable(cli_report(cli, path, "--heat-stages", "always"))
+    assert got["params"]["heat_stages"] == "always"
 
 
 def test_recognize_arrays_takes_numpy_rows_sequences_and_flat_alike(fixtures_dir):
