@@ -2,7 +2,8 @@
 """Prints the time of the same batch two ways: `shape-terra batch --jobs 2` and the Python
 package's Dask batch on a LocalCluster of 2 worker processes (1 thread each), over N fixture
 meshes (raw and uniform2 variants, every family, in name order), with --skip-heat and with the
-default method; and checks that both indexes hold the same parts.
+heat stages run on every part (--heat-stages always); and checks that both indexes hold the
+same parts.
 
     python3 scripts/bench_dask.py [--parts 40] [--heat-parts 10]
 
@@ -52,7 +53,7 @@ def parts(db):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--parts", type=int, default=40, help="parts for the --skip-heat runs")
-    ap.add_argument("--heat-parts", type=int, default=10, help="parts for the default-method runs")
+    ap.add_argument("--heat-parts", type=int, default=10, help="parts for the --heat-stages always runs")
     a = ap.parse_args()
     from dask.distributed import Client, LocalCluster
 
@@ -63,7 +64,11 @@ def main():
     client = Client(cluster)
     client.run(lambda: __import__("shape_terra").library_version())  # the library opened on each worker
     print("cluster start: %.2f s" % (time.monotonic() - t0))
-    for label, n, extra in [("--skip-heat", a.parts, {"skip_heat": True}), ("default", a.heat_parts, {})]:
+    runs = [
+        ("--skip-heat", a.parts, {"skip_heat": True}, ["--skip-heat"]),
+        ("heat always", a.heat_parts, {"heat_stages": "always"}, ["--heat-stages", "always"]),
+    ]
+    for label, n, extra, flags in runs:
         tmp = tempfile.mkdtemp()
         try:
             folder = os.path.join(tmp, "parts")
@@ -71,7 +76,6 @@ def main():
             for m in meshes(n):
                 shutil.copy(m, os.path.join(folder, os.path.basename(os.path.dirname(m)) + "_" + os.path.basename(m)))
             local_db, dask_db = os.path.join(tmp, "local.sqlite"), os.path.join(tmp, "dask.sqlite")
-            flags = ["--skip-heat"] if extra else []
             t = time.monotonic()
             subprocess.run([cli(), "batch", folder, "--db", local_db, "--jobs", "2", "--threads", "1", "--quiet"] + flags,
                            check=True)
