@@ -419,6 +419,26 @@ st_status st_index_params_differ(const st_index *index, const st_params *params,
 void st_index_free(st_index *index);
 
 /**
+ * How many warnings the reader gave for `mesh` (what it skipped or assumed: unknown OBJ
+ * statements, PLY header lines it does not know, superelement partitions, ...); 0 for a mesh
+ * built from arrays, or NULL. Recognizing the mesh puts them first in the report's
+ * `warnings`.
+ *
+ * # Safety
+ * `mesh` is NULL or a live `st_mesh`.
+ */
+size_t st_mesh_warning_count(const st_mesh *mesh);
+
+/**
+ * The reader's warning `i` of `mesh` (UTF-8, NUL-terminated, owned by the mesh: valid until
+ * [`st_mesh_free`]); NULL when `mesh` is NULL or `i >= st_mesh_warning_count(mesh)`.
+ *
+ * # Safety
+ * `mesh` is NULL or a live `st_mesh`.
+ */
+const char *st_mesh_warning(const st_mesh *mesh, size_t i);
+
+/**
  * Reads the mesh in `path` (STL, PLY, OBJ, OFF, Nastran bulk data; told apart by content,
  * then extension) into `*out`.
  *

@@ -656,3 +656,60 @@ fn mangled_inputs_fail_cleanly() {
         }
     }
 }
+
+/// The C ABI's reader keeps the reader's warnings: `st_mesh_warning_count` / `st_mesh_warning`
+/// give them, `st_recognize` puts them first in the report as `recognize_file` does, and a
+/// mesh from arrays (or NULL) has none. `shape-terra info` lists them too.
+#[test]
+fn the_c_abi_reader_and_info_keep_the_readers_warnings() {
+    use shape_terra::ffi::*;
+    use std::ffi::{CStr, CString};
+    let path = data("box_created_by.ply");
+    let c_path = CString::new(path.to_str().unwrap()).unwrap();
+    let mut mesh = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(st_mesh_read(c_path.as_ptr(), &mut mesh), st_status::ST_OK);
+        assert_eq!(st_mesh_warning_count(mesh), 1);
+        let w = CStr::from_ptr(st_mesh_warning(mesh, 0)).to_str().unwrap();
+        assert!(w.contains("skipped 1 PLY header lines"), "{w}");
+        assert!(st_mesh_warning(mesh, 1).is_null());
+        assert_eq!(st_mesh_warning_count(std::ptr::null()), 0);
+        assert!(st_mesh_warning(std::ptr::null(), 0).is_null());
+        let params = st_params_default();
+        let never = CString::new(r#"{"heat_stages": "never"}"#).unwrap();
+        assert_eq!(st_params_set_json(params, never.as_ptr()), st_status::ST_OK);
+        let mut report = std::ptr::null_mut();
+        assert_eq!(
+            st_recognize(mesh, params, None, std::ptr::null_mut(), &mut report),
+            st_status::ST_OK
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(CStr::from_ptr(st_report_json(report)).to_str().unwrap()).unwrap();
+        assert_eq!(json["warnings"][0].as_str().unwrap(), w);
+        st_report_free(report);
+        st_params_free(params);
+        st_mesh_free(mesh);
+        let xyz = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let tri = [0u32, 1, 2];
+        let mut arrays = std::ptr::null_mut();
+        assert_eq!(
+            st_mesh_from_arrays(xyz.as_ptr(), 3, tri.as_ptr(), 1, &mut arrays),
+            st_status::ST_OK
+        );
+        assert_eq!(st_mesh_warning_count(arrays), 0);
+        st_mesh_free(arrays);
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shape-terra"))
+        .args(["info", path.to_str().unwrap(), "--json", "-"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let info: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        info["warnings"][0]
+            .as_str()
+            .unwrap()
+            .contains("skipped 1 PLY header lines"),
+        "{info}"
+    );
+}

@@ -14,6 +14,19 @@ pub struct st_mesh {
     pub(crate) mesh: Mesh,
     /// The file it was read from; empty for a mesh built from arrays.
     pub(crate) path: String,
+    /// What the reader skipped or assumed (unknown statements, a header line it does not
+    /// know, ...), as the report's `warnings` begin with them; NUL-terminated for C.
+    pub(crate) warnings: Vec<std::ffi::CString>,
+}
+
+impl st_mesh {
+    /// The reader's warnings as text.
+    pub(crate) fn warning_texts(&self) -> Vec<String> {
+        self.warnings
+            .iter()
+            .map(|w| w.to_string_lossy().into_owned())
+            .collect()
+    }
 }
 
 /// A path from C: bytes as the OS takes them on Unix, UTF-8 elsewhere.
@@ -35,9 +48,49 @@ pub(crate) unsafe fn path_from_c(path: *const c_char) -> Result<PathBuf, Failure
     }
 }
 
-fn checked(mesh: Mesh, path: String) -> Result<*mut st_mesh, Failure> {
+fn checked(mesh: Mesh, path: String, warnings: Vec<String>) -> Result<*mut st_mesh, Failure> {
     validate(&mesh).map_err(|e| Failure::new(st_status::ST_ERR_INVALID_MESH, e.to_string()))?;
-    Ok(Box::into_raw(Box::new(st_mesh { mesh, path })))
+    // A warning is our own text: an interior NUL (from a name in the file) becomes U+FFFD.
+    let warnings = warnings
+        .into_iter()
+        .map(|w| std::ffi::CString::new(w.replace('\0', "\u{fffd}")).unwrap_or_default())
+        .collect();
+    Ok(Box::into_raw(Box::new(st_mesh {
+        mesh,
+        path,
+        warnings,
+    })))
+}
+
+/// How many warnings the reader gave for `mesh` (what it skipped or assumed: unknown OBJ
+/// statements, PLY header lines it does not know, superelement partitions, ...); 0 for a mesh
+/// built from arrays, or NULL. Recognizing the mesh puts them first in the report's
+/// `warnings`.
+///
+/// # Safety
+/// `mesh` is NULL or a live `st_mesh`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_mesh_warning_count(mesh: *const st_mesh) -> usize {
+    if mesh.is_null() {
+        return 0;
+    }
+    unsafe { &*mesh }.warnings.len()
+}
+
+/// The reader's warning `i` of `mesh` (UTF-8, NUL-terminated, owned by the mesh: valid until
+/// [`st_mesh_free`]); NULL when `mesh` is NULL or `i >= st_mesh_warning_count(mesh)`.
+///
+/// # Safety
+/// `mesh` is NULL or a live `st_mesh`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_mesh_warning(mesh: *const st_mesh, i: usize) -> *const c_char {
+    if mesh.is_null() {
+        return std::ptr::null();
+    }
+    unsafe { &*mesh }
+        .warnings
+        .get(i)
+        .map_or(std::ptr::null(), |w| w.as_ptr())
 }
 
 /// Reads the mesh in `path` (STL, PLY, OBJ, OFF, Nastran bulk data; told apart by content,
@@ -54,8 +107,10 @@ fn checked(mesh: Mesh, path: String) -> Result<*mut st_mesh, Failure> {
 pub unsafe extern "C" fn st_mesh_read(path: *const c_char, out: *mut *mut st_mesh) -> st_status {
     ffi_guard!("st_mesh_read", [path, out], clear[out], {
         let p = unsafe { path_from_c(path) }?;
-        let mesh = crate::io::read_mesh(&p).map_err(crate::pipeline::Error::from)?;
-        let m = checked(mesh, p.display().to_string())?;
+        let crate::io::MeshRead { mesh, warnings } =
+            crate::io::read_mesh_warned(&p, &crate::io::ReadOptions::default())
+                .map_err(crate::pipeline::Error::from)?;
+        let m = checked(mesh, p.display().to_string(), warnings)?;
         unsafe { *out = m };
         Ok(st_status::ST_OK)
     })
@@ -109,7 +164,7 @@ pub unsafe extern "C" fn st_mesh_from_arrays(
             xyz.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
             tri.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
         );
-        let m = checked(mesh, String::new())?;
+        let m = checked(mesh, String::new(), Vec::new())?;
         unsafe { *out = m };
         Ok(st_status::ST_OK)
     })

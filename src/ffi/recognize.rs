@@ -79,6 +79,8 @@ pub unsafe extern "C" fn st_recognize(
         };
         let mut report = result.map_err(Failure::from)?;
         report.input.path = m.path.clone();
+        // What the reader skipped or assumed comes first, as `recognize` on a file gives it.
+        report.warnings.splice(0..0, m.warning_texts());
         let r = st_report::new(report)?;
         unsafe { *out = Box::into_raw(Box::new(r)) };
         Ok(st_status::ST_OK)

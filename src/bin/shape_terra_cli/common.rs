@@ -197,6 +197,11 @@ pub fn read(path: &Path) -> Result<Mesh, CliError> {
     Ok(shape_terra::io::read_mesh_with(path, &read_options())?)
 }
 
+/// [`read`], with what the reader skipped or assumed (its warnings).
+pub fn read_warned(path: &Path) -> Result<shape_terra::io::MeshRead, CliError> {
+    Ok(shape_terra::io::read_mesh_warned(path, &read_options())?)
+}
+
 /// The global `--weld` tolerance, set once by `main` before any command runs.
 pub static WELD: std::sync::OnceLock<Option<f64>> = std::sync::OnceLock::new();
 

@@ -1,6 +1,8 @@
 //! `shape-terra info`: what a mesh is made of and what is wrong with it.
 
-use crate::common::{CliError, is_stdout, print_stdout, read, refuse_overwrite, write_output};
+use crate::common::{
+    CliError, is_stdout, print_stdout, read_warned, refuse_overwrite, write_output,
+};
 use shape_terra::mesh::{EdgeLengths, Validation, validate};
 use std::path::PathBuf;
 
@@ -53,13 +55,19 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
     if let Some(out) = &args.json {
         refuse_overwrite(&args.mesh, out)?;
     }
-    let mesh = read(&args.mesh)?;
+    let shape_terra::io::MeshRead {
+        mesh,
+        warnings: read_warnings,
+        ..
+    } = read_warned(&args.mesh)?;
     let validation =
         validate(&mesh).map_err(|source| CliError::invalid_mesh(&args.mesh, source))?;
     let bbox = mesh
         .bbox()
         .ok_or_else(|| CliError::invalid_mesh(&args.mesh, shape_terra::mesh::MeshError::Empty))?;
-    let mut warnings = validation.warnings();
+    // What the reader skipped or assumed comes first, as in the report.
+    let mut warnings = read_warnings;
+    warnings.extend(validation.warnings());
     if let Some(w) = shape_terra::mesh::weld::weld_soup(&mesh) {
         warnings.push(format!(
             "not welded: recognize, heat and spectrum weld it at a tolerance of {:.3e} ({}) into \
