@@ -559,3 +559,27 @@ fn features_on_shafts_and_domes_are_recognized_with_their_own_axes() {
     // Profiles (circle, slot) are read from the mid-height section: all of them.
     assert_eq!(n, 18);
 }
+
+/// The PartDesign bodies (fixtures `partdesign`: pads, pockets, holes, linear and polar
+/// pattern instances, holes through a pocket's floor, an inclined hole pair on a datum plane,
+/// side and bottom pockets, a boss cut by a slot across its tip, a notch through a side wall),
+/// truth from each body's history: every feature found on the 2 mm, raw and noisy meshes with
+/// its kind, direction within 0.5 degrees, height within 1%, vertices (IoU 0.9), profile shape
+/// and parent. The notch and the slot break out through a wall, so they have no closed rim
+/// (`features::open_pockets`).
+#[test]
+fn partdesign_bodies_are_recognized_feature_by_feature() {
+    let dir = fixtures().join("partdesign");
+    let mut profiles = 0;
+    for part in ["pd_flange", "pd_plate", "pd_wedge"] {
+        for variant in ["uniform2", "raw", "noisy"] {
+            let name = format!("{part}.{variant}");
+            let m = read_mesh(&dir.join(format!("{name}.ply"))).unwrap();
+            let t = truth(&dir.join(format!("{name}.truth.json")));
+            let r = recognize(&m, &geometric(), &mut Silent).unwrap();
+            profiles += assert_matches(&r, &t, &name);
+        }
+    }
+    // 8 + 10 + 9 features on each of the three meshes, every profile right.
+    assert_eq!(profiles, 81);
+}

@@ -17,12 +17,15 @@
 //! - the direction is the host face's fitted normal (exact for a planar host), the height the
 //!   distance from the host plane to the feature's cap (its farthest face parallel to the
 //!   host), or to the opposite host of a through hole;
+//! - [`open_pockets`] finds the pockets that break out through a wall, which have no closed
+//!   rim, from their floors;
 //! - [`profile`] classifies the rim polygon (circle, rectangle, hexagon, slot, L, polygon) and
 //!   measures it.
 //!
 //! The paper's own measurement is kept as [`axis_by_centroids`] for the paper-faithful mode.
 
 pub mod curved;
+pub mod open_pockets;
 pub mod paper;
 pub mod patches;
 pub mod primitive_regions;

@@ -161,7 +161,7 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
 /// The border halfedge of the same patch that follows border halfedge `h`: turn around `h`'s
 /// head inside the patch until a border edge is met. `None` if the fan does not close (a
 /// non-manifold vertex).
-fn next_border(patches: &Patches, h: u32) -> Option<u32> {
+pub(super) fn next_border(patches: &Patches, h: u32) -> Option<u32> {
     let mut g = next(h);
     for _ in 0..10_000 {
         if patches.is_patch_border(g) {
@@ -297,6 +297,9 @@ pub fn find(
             parent: None,
         });
     }
+    // Pockets that broke out through a wall have no closed rim: found from their floors.
+    let open = super::open_pockets::find(mesh, patches, &mut found, max_area);
+    found.extend(open);
     set_parents(patches, &mut found);
     found
 }
