@@ -566,7 +566,8 @@ fn features_on_shafts_and_domes_are_recognized_with_their_own_axes() {
 /// truth from each body's history: every feature found on the 2 mm, raw and noisy meshes with
 /// its kind, direction within 0.5 degrees, height within 1%, vertices (IoU 0.9), profile shape
 /// and parent. The notch and the slot break out through a wall, so they have no closed rim
-/// (`features::open_pockets`).
+/// (`features::open_pockets`). No boss has a blend or a draft, the slotted pad included (its
+/// sections crossed the slot: a top fillet of 1.7 mm, 14.7 degrees of draft when noisy).
 #[test]
 fn partdesign_bodies_are_recognized_feature_by_feature() {
     let dir = fixtures().join("partdesign");
@@ -578,6 +579,14 @@ fn partdesign_bodies_are_recognized_feature_by_feature() {
             let t = truth(&dir.join(format!("{name}.truth.json")));
             let r = recognize(&m, &geometric(), &mut Silent).unwrap();
             profiles += assert_matches(&r, &t, &name);
+            for f in r
+                .features
+                .iter()
+                .filter(|f| f.kind.as_str() == "protrusion")
+            {
+                assert_eq!(f.blends.as_deref(), Some(&[][..]), "{name}: boss {}", f.id);
+                assert_eq!(f.draft_deg, Some(0.0), "{name}: boss {}", f.id);
+            }
         }
     }
     // 8 + 10 + 9 features on each of the three meshes, every profile right.

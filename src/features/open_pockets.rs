@@ -14,15 +14,17 @@
 //! mostly convex is a step or a tip. The pocket is the floor and its walls; its direction the
 //! floor's outward normal, its depth the floor's distance below the host plane, its profile
 //! the floor's outline. A protrusion whose region held the pocket (the boss the slot crosses)
-//! gives the pocket's faces up, as it does a nested feature with a closed rim.
+//! gives the pocket's faces up, as it does a nested feature with a closed rim, and its walls
+//! are read again without them.
 
 use super::patches::{NO_TWIN, Patches, endpoints, opposite};
 use super::profile;
-use super::rims::{RimFeature, lift, next_border, plane_points, wall_profile};
+use super::rims::{RimFeature, lift, next_border, plane_points, reported_draft, wall_profile};
+use super::section::{self, FeatureShape};
 use super::surfaces::Surface;
 use crate::geom::{dot, norm, sub};
 use crate::mesh::Mesh;
-use crate::report::FeatureKind;
+use crate::report::{BlendEdge, FeatureKind};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// The floor's outline is at least this fraction concave (by length): the notch's is 0.77,
@@ -91,9 +93,31 @@ pub fn find(
             .filter(|o| f.triangles.binary_search(&o.triangles[0]).is_ok())
             .flat_map(|o| o.triangles.iter().copied())
             .collect();
-        if !held.is_empty() {
-            f.triangles.retain(|t| !held.contains(t));
-            f.vertices = mesh.vertices_of(&f.triangles);
+        if held.is_empty() {
+            continue;
+        }
+        f.triangles.retain(|t| !held.contains(t));
+        f.vertices = mesh.vertices_of(&f.triangles);
+        // Its walls read again without the pocket's faces, and no top blend: the sections
+        // that crossed the slot read its notch as a taper (14.7 degrees on the noisy slotted
+        // pad of the PartDesign fixtures) and its cap, a part of the tip now, is not a whole
+        // face (read as a top fillet of 1.7 mm on every mesh), as for a cap with a feature of
+        // its own in the rims.
+        if let Surface::Plane { .. } = f.host {
+            let shape = FeatureShape {
+                triangles: &f.triangles,
+                n: f.direction,
+                d0: dot(f.direction, f.base_point),
+                sign: 1.0,
+                height: f.height,
+                rim: (0.0, 0.0),
+                cap: None,
+                through: false,
+            };
+            f.draft_deg = section::walls(mesh, &shape).as_ref().map(reported_draft);
+            if let Some(b) = f.blends.as_mut() {
+                b.retain(|b| b.edge != BlendEdge::Top);
+            }
         }
     }
     out
