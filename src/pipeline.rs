@@ -212,13 +212,22 @@ pub fn recognize_with_signature(
     let rim_features = (params.method == Method::Rims).then(|| {
         let fp = &params.features;
         let patches = Patches::new(work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
-        let found = rims::find(work, &patches, fp, working.part_area);
+        let mut found = rims::find(work, &patches, fp, working.part_area);
         let regions = ambiguity::unexplained_regions(work, &patches, &found);
         let edge = crate::mesh::adjacency::EdgeLengths::of(work).median();
         let open: Vec<ambiguity::Region> =
             ambiguity::open_regions(&regions, &fp.ambiguity, edge, working.part_area)
                 .cloned()
                 .collect();
+        // Blends no larger than the rounding the mesh gives every edge are that rounding.
+        let rounding = ambiguity::edge_rounding(regions.iter(), &open);
+        if rounding > 0.0 {
+            for f in found.iter_mut() {
+                if let Some(b) = f.blends.as_mut() {
+                    b.retain(|b| b.size > ambiguity::MIN_BLEND_OVER_ROUNDING * rounding);
+                }
+            }
+        }
         let unexplained: f64 = regions.iter().map(|r| r.area).sum();
         (found, open, unexplained, patches)
     });

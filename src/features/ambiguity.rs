@@ -121,6 +121,29 @@ pub fn unexplained_regions(mesh: &Mesh, patches: &Patches, features: &[RimFeatur
     out
 }
 
+/// The rounding the mesh gives the part's edges, in mesh units: the area-weighted mean
+/// thickness of the unexplained regions that are not open (the strips along edges that no
+/// feature owns; see the module's text), 0 when there is none. A CAD tessellation has no such
+/// strip (0 on every uniform2, raw and scad fixture); a scan rounds every edge and its strips
+/// are 0.6 to 1.0 mm thick (0.88 mm cells).
+pub fn edge_rounding<'a>(regions: impl Iterator<Item = &'a Region>, open: &[Region]) -> f64 {
+    let (mut area, mut weighted) = (0.0, 0.0);
+    for r in regions.filter(|r| !open.iter().any(|o| o.triangles == r.triangles)) {
+        if r.thickness.is_finite() {
+            area += r.area;
+            weighted += r.area * r.thickness;
+        }
+    }
+    if area > 0.0 { weighted / area } else { 0.0 }
+}
+
+/// A feature's blend is reported only when larger than this many times the mesh's edge
+/// rounding ([`edge_rounding`]): a smaller one cannot be told from the rounding the mesh puts
+/// on every edge of the part. Measured on the scans: the blends read where the designed edges
+/// are sharp are 0.30 to 1.11 mm (11 reported, 2 true), the strips 0.6 to 1.0 mm thick, the
+/// true blends read 1.87 to 2.59 mm.
+pub const MIN_BLEND_OVER_ROUNDING: f64 = 1.5;
+
 /// The regions of `regions` that are open (see the module's text), given the mesh's median
 /// edge length and the part's area.
 pub fn open_regions<'a>(
@@ -308,4 +331,34 @@ pub fn propose(
         vertices,
         contrast: contrast.abs(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn region(first: u32, area: f64, thickness: f64) -> Region {
+        Region {
+            triangles: vec![first, first + 1],
+            area,
+            thickness,
+        }
+    }
+
+    /// The rounding is the strips' area-weighted thickness; open regions and regions without a
+    /// boundary (a whole closed surface) do not count; no strip, no rounding.
+    #[test]
+    fn edge_rounding_weighs_the_strips_by_area() {
+        let strips = [
+            region(0, 10.0, 0.8),
+            region(2, 30.0, 1.0),
+            region(4, 500.0, 9.0),
+            region(6, 1.0, f64::INFINITY),
+        ];
+        let open = [strips[2].clone()];
+        let r = edge_rounding(strips.iter(), &open);
+        assert!((r - (8.0 + 30.0) / 40.0).abs() < 1e-12, "{r}");
+        assert_eq!(edge_rounding(strips[2..3].iter(), &open), 0.0);
+        assert_eq!(edge_rounding([].iter(), &[]), 0.0);
+    }
 }
