@@ -11,7 +11,12 @@
 //! cargo bench --bench stages -- --sizes 20000 --tol 1e-8 --block 16 --subspace 0   # solver options
 //! cargo bench --bench stages -- --sizes 20000 --tol 1e-6 --accuracy   # retention vs a 1e-10 spectrum
 //! cargo bench --bench stages -- --sizes 1000000 --end-to-end-only     # a scan-sized part
+//! cargo bench --bench stages -- --sizes 1000000 --end-to-end-only --cache /tmp/st-bench
 //! ```
+//!
+//! `--cache DIR` keeps each size's remeshed test mesh in `DIR` (exact `f64` positions, a
+//! private format) and reuses it on the next run: making the 1M-vertex mesh takes longer
+//! than recognizing it.
 //!
 //! The remeshing is not part of the figure (a mesh that is already fine enough skips it).
 //! Each size ends with the whole recognition (`recognize` with the default parameters, its
@@ -19,6 +24,7 @@
 
 use shape_terra::heat::{HeatParams, retention};
 use shape_terra::laplacian::{Operator, OperatorParams};
+use shape_terra::mesh::Mesh;
 use shape_terra::mesh::remesh::{EdgeLength, RemeshParams, remesh};
 use shape_terra::pipeline::{Params, Silent, recognize_with_signature};
 use shape_terra::spectrum::{Spectrum, SpectrumParams, smallest_eigenpairs};
@@ -39,6 +45,111 @@ fn peak_resident_gib() -> f64 {
         .map_or(f64::NAN, |kb| kb / (1024.0 * 1024.0))
 }
 
+/// The remeshed test mesh for `key`, from `cache` when it holds it, else made by `make` (and
+/// stored there when a cache folder is given). The file: vertex and triangle counts as `u64`,
+/// then the positions as `f64` and the corners as `u32`, little-endian.
+fn cached(cache: Option<&PathBuf>, key: &str, make: impl FnOnce() -> Mesh) -> Mesh {
+    let Some(dir) = cache else { return make() };
+    let path = dir.join(format!("{key}.mesh"));
+    if let Ok(bytes) = std::fs::read(&path) {
+        let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap()) as usize;
+        let (nv, nf) = (u64_at(0), u64_at(8));
+        let mut at = 16;
+        let mut positions = Vec::with_capacity(nv);
+        for _ in 0..nv {
+            let mut p = [0.0; 3];
+            for c in p.iter_mut() {
+                *c = f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+                at += 8;
+            }
+            positions.push(p);
+        }
+        let mut triangles = Vec::with_capacity(nf);
+        for _ in 0..nf {
+            let mut t = [0u32; 3];
+            for c in t.iter_mut() {
+                *c = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+                at += 4;
+            }
+            triangles.push(t);
+        }
+        return Mesh::new(positions, triangles);
+    }
+    let m = make();
+    let mut bytes = Vec::with_capacity(16 + 24 * m.n_vertices() + 12 * m.n_faces());
+    bytes.extend_from_slice(&(m.n_vertices() as u64).to_le_bytes());
+    bytes.extend_from_slice(&(m.n_faces() as u64).to_le_bytes());
+    for p in &m.positions {
+        for c in p {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for t in &m.triangles {
+        for c in t {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    std::fs::create_dir_all(dir).expect("cache folder");
+    std::fs::write(&path, bytes).expect("cache file");
+    m
+}
+
+/// CPU seconds (user and system, all threads) the process has used so far, from
+/// `/proc/self/stat`; NaN where unknown. On a shared machine this moves less than the wall
+/// clock: a second job on the same cores stretches wall time, not so much our own work.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // After the command name in parentheses: state is field 3, utime and stime 14 and 15.
+    let rest = stat.rsplit_once(')').map_or("", |x| x.1);
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    if f.len() == 2 {
+        (f[0] + f[1]) / 100.0 // USER_HZ, 100 on Linux
+    } else {
+        f64::NAN
+    }
+}
+
+/// `m` renumbered along a Morton (Z-order) curve of its vertices, triangles sorted by their
+/// smallest new corner: the memory order of a mesh that came from a grid (a scan's
+/// reconstruction), against the remesher's order of creation.
+fn morton_ordered(m: &Mesh) -> Mesh {
+    let b = m.bbox().expect("bbox");
+    let key = |p: [f64; 3]| {
+        let mut k = 0u64;
+        let q: Vec<u64> = (0..3)
+            .map(|i| {
+                let t = (p[i] - b.min[i]) / (b.max[i] - b.min[i]).max(1e-300);
+                (t * 2097151.0) as u64
+            })
+            .collect();
+        for bit in 0..21 {
+            for (i, &c) in q.iter().enumerate() {
+                k |= ((c >> bit) & 1) << (3 * bit + i);
+            }
+        }
+        k
+    };
+    let mut order: Vec<u32> = (0..m.n_vertices() as u32).collect();
+    order.sort_by_key(|&v| key(m.positions[v as usize]));
+    let mut new_id = vec![0u32; m.n_vertices()];
+    for (i, &v) in order.iter().enumerate() {
+        new_id[v as usize] = i as u32;
+    }
+    let positions = order.iter().map(|&v| m.positions[v as usize]).collect();
+    let mut triangles: Vec<[u32; 3]> = m
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| new_id[v as usize]))
+        .collect();
+    triangles.sort_by_key(|t| *t.iter().min().unwrap());
+    Mesh::new(positions, triangles)
+}
+
 fn main() {
     let mut sizes = vec![5000usize, 20000, 80000];
     let mut runs = 1usize;
@@ -52,6 +163,9 @@ fn main() {
     // With --end-to-end-only, only the whole recognition is timed (for sizes whose full
     // resolution solve would take minutes: a 1M-vertex scan).
     let mut end_to_end_only = false;
+    let mut cache: Option<PathBuf> = None;
+    // With --morton, the test mesh is renumbered along a Z-order curve first.
+    let mut morton = false;
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < argv.len() {
@@ -72,6 +186,11 @@ fn main() {
                 mesh = PathBuf::from(&argv[i]);
             }
             "--accuracy" => accuracy = true,
+            "--morton" => morton = true,
+            "--cache" => {
+                i += 1;
+                cache = Some(PathBuf::from(&argv[i]));
+            }
             "--end-to-end-only" => end_to_end_only = true,
             "--tol" => {
                 i += 1;
@@ -118,7 +237,13 @@ fn main() {
         let h = 1.08 * (2.0 * area / (3f64.sqrt() * n as f64)).sqrt();
         let mut rp = RemeshParams::default();
         rp.target_edge = EdgeLength::Absolute(h);
-        let fine = remesh(&part, &rp).expect("remesh").mesh;
+        let stem = mesh
+            .file_stem()
+            .map_or("mesh".into(), |s| s.to_string_lossy());
+        let fine = cached(cache.as_ref(), &format!("{stem}-{n}"), || {
+            remesh(&part, &rp).expect("remesh").mesh
+        });
+        let fine = if morton { morton_ordered(&fine) } else { fine };
         let heat = |op: &Operator, s: &Spectrum| {
             retention(
                 &op.mass,
@@ -186,15 +311,16 @@ fn main() {
         // The whole recognition as `shape-terra recognize` runs it with the default
         // parameters (heat stages on a proxy when the mesh is finer than `proxy_vertices`).
         for run in 0..runs {
-            let t0 = Instant::now();
+            let (t0, c0) = (Instant::now(), cpu_seconds());
             let r = recognize_with_signature(&fine, &Params::default(), &mut Silent)
                 .expect("recognize");
             let secs = t0.elapsed().as_secs_f64();
+            let cpu = cpu_seconds() - c0;
             let heat_n: usize = r.signature.as_ref().map_or(0, |s| {
                 s.components.iter().map(|c| c.heat_mesh.n_vertices()).sum()
             });
             println!(
-                "  {n:>6} {:>9} {run:>3} | end to end (default method): {secs:.3} s, {} features, \
+                "  {n:>6} {:>9} {run:>3} | end to end (default method): {secs:.3} s (cpu {cpu:.2} s), {} features, \
                  heat stages on {heat_n} vertices, peak resident {:.2} GiB (the process's, \
                  remeshing the test mesh included)",
                 fine.n_vertices(),

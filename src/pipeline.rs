@@ -199,9 +199,20 @@ pub fn recognize_with_signature(
     params: &Params,
     progress: &mut dyn Progress,
 ) -> Result<Recognized, Error> {
+    recognize_ordered(mesh, params, progress, SPATIAL_ORDER_MIN_VERTICES)
+}
+
+/// [`recognize_with_signature`] with the working mesh renumbered along a space-filling curve
+/// from `order_min` vertices on ([`SPATIAL_ORDER_MIN_VERTICES`]).
+fn recognize_ordered(
+    mesh: &Mesh,
+    params: &Params,
+    progress: &mut dyn Progress,
+    order_min: usize,
+) -> Result<Recognized, Error> {
     params.check()?;
     let mut timer = Timer::new();
-    let working = working_mesh(mesh, params.region.as_deref())?;
+    let working = working_mesh_ordered(mesh, params.region.as_deref(), order_min)?;
     let (work, to_input) = (&working.mesh, &working.to_input);
     timer.lap("read");
     let mut warnings = working.warnings.clone();
@@ -499,9 +510,27 @@ impl WorkingMesh {
     }
 }
 
+/// Meshes of at least this many vertices are renumbered along a space-filling curve before
+/// analysis ([`crate::mesh::reorder`]): their arrays outgrow the caches, and a scattered
+/// numbering (the remesher's, a merge of several exports) makes every neighbourhood walk a
+/// chain of cache misses (a 1M-vertex part: 50.9 s as numbered by the remesher, 16.5 s
+/// renumbered). Below it the input's order is kept, so results on small meshes are exactly
+/// those of their own numbering; the stages' results do not depend on it beyond rounding
+/// (tested on a fixture with the threshold at 0).
+pub const SPATIAL_ORDER_MIN_VERTICES: usize = 100_000;
+
 /// Validates `mesh` and builds the [`WorkingMesh`] of `region` (`None`: the whole mesh).
 pub fn working_mesh(mesh: &Mesh, region: Option<&[u32]>) -> Result<WorkingMesh, Error> {
-    crate::mesh::validate(mesh)?;
+    working_mesh_ordered(mesh, region, SPATIAL_ORDER_MIN_VERTICES)
+}
+
+/// [`working_mesh`], renumbering along a space-filling curve from `order_min` vertices on.
+fn working_mesh_ordered(
+    mesh: &Mesh,
+    region: Option<&[u32]>,
+    order_min: usize,
+) -> Result<WorkingMesh, Error> {
+    crate::mesh::check(mesh)?;
     if let Some(region) = region {
         if let Some(&v) = region.iter().find(|&&v| v as usize >= mesh.n_vertices()) {
             return Err(Error::InvalidParams(format!(
@@ -510,20 +539,35 @@ pub fn working_mesh(mesh: &Mesh, region: Option<&[u32]>) -> Result<WorkingMesh, 
             )));
         }
     }
+    // `src` is the mesh the repairs work on: the input, or the input renumbered;
+    // `input_to_src` takes an input vertex there.
+    let ordered =
+        (mesh.n_vertices() >= order_min).then(|| crate::mesh::reorder::spatially_ordered(mesh));
+    let (src, input_to_src): (&Mesh, Vec<u32>) = match &ordered {
+        Some(r) => {
+            let mut inv = vec![0u32; mesh.n_vertices()];
+            for (i, &v) in r.to_original.iter().enumerate() {
+                inv[v as usize] = i as u32;
+            }
+            (&r.mesh, inv)
+        }
+        None => (mesh, (0..mesh.n_vertices() as u32).collect()),
+    };
     let mut warnings = Vec::new();
     // An unwelded soup: welded at its coordinates' precision. `base` is the mesh welded (or
-    // the input), `to_base` each input vertex's vertex there, `base_to_input` the first
-    // input vertex of each.
-    let welded = crate::mesh::weld::weld_soup(mesh);
-    let (base, to_base): (std::borrow::Cow<Mesh>, Vec<u32>) = match welded {
+    // `src`), `to_base` each input vertex's vertex there, `base_to_input` the first input
+    // vertex of each.
+    let welded = crate::mesh::weld::weld_soup(src);
+    let (base, src_to_base): (std::borrow::Cow<Mesh>, Option<Vec<u32>>) = match welded {
         Some(w) => {
             warnings.push(w.warning(mesh.n_vertices()));
-            (std::borrow::Cow::Owned(w.mesh), w.map)
+            (std::borrow::Cow::Owned(w.mesh), Some(w.map))
         }
-        None => (
-            std::borrow::Cow::Borrowed(mesh),
-            (0..mesh.n_vertices() as u32).collect(),
-        ),
+        None => (std::borrow::Cow::Borrowed(src), None),
+    };
+    let to_base: Vec<u32> = match &src_to_base {
+        Some(map) => input_to_src.iter().map(|&s| map[s as usize]).collect(),
+        None => input_to_src,
     };
     let mut base_to_input = vec![u32::MAX; base.n_vertices()];
     for (v, &b) in to_base.iter().enumerate().rev() {
@@ -920,6 +964,97 @@ mod tests {
     use crate::laplacian::{Operator, OperatorParams};
     use crate::mesh::remesh::{EdgeLength, RemeshParams, remesh};
     use crate::spectrum::{SpectrumParams, smallest_eigenpairs};
+
+    /// Largest difference between two JSON values' numbers at the same place (keys and
+    /// array lengths must agree, other values be equal), and where; `skip` keys are left out.
+    fn json_diff(
+        a: &serde_json::Value,
+        b: &serde_json::Value,
+        skip: &[&str],
+        at: &str,
+    ) -> (f64, String) {
+        use serde_json::Value;
+        match (a, b) {
+            (Value::Number(x), Value::Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                (
+                    (x - y).abs() / x.abs().max(y.abs()).max(1.0),
+                    at.to_string(),
+                )
+            }
+            (Value::Array(x), Value::Array(y)) => {
+                assert_eq!(x.len(), y.len(), "length at {at}");
+                x.iter()
+                    .zip(y)
+                    .enumerate()
+                    .map(|(i, (x, y))| json_diff(x, y, skip, &format!("{at}[{i}]")))
+                    .fold((0.0, String::new()), |m, d| if d.0 > m.0 { d } else { m })
+            }
+            (Value::Object(x), Value::Object(y)) => {
+                let keys = |o: &serde_json::Map<String, Value>| {
+                    o.keys()
+                        .filter(|k| !skip.contains(&k.as_str()))
+                        .cloned()
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(keys(x), keys(y), "keys at {at}");
+                keys(x)
+                    .iter()
+                    .map(|k| json_diff(&x[k], &y[k], skip, &format!("{at}.{k}")))
+                    .fold((0.0, String::new()), |m, d| if d.0 > m.0 { d } else { m })
+            }
+            _ => {
+                assert_eq!(a, b, "at {at}");
+                (0.0, String::new())
+            }
+        }
+    }
+
+    /// Renumbering the working mesh along a space-filling curve (which meshes from
+    /// [`SPATIAL_ORDER_MIN_VERTICES`] on get) changes no feature: on a 17k-vertex fixture,
+    /// whose heat stages run on a proxy, recognized with the renumbering forced and without,
+    /// the features have the same kinds, vertices and measures (to rounding). The confidence
+    /// comes from the proxy, which the remesher builds in the order of its input, and may move
+    /// a little.
+    #[test]
+    fn renumbering_the_working_mesh_changes_no_feature() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/fixtures/combo/two_pockets_boss.uniform1.ply"
+        );
+        let part = crate::read_mesh(std::path::Path::new(path)).expect("fixture");
+        assert!(part.n_vertices() > Params::default().refine.max_vertices);
+        let run = |order_min: usize| {
+            let r = recognize_ordered(&part, &Params::default(), &mut Silent, order_min)
+                .expect("recognize");
+            (r.report, r.working.to_input)
+        };
+        let (plain, plain_order) = run(usize::MAX);
+        let (ordered, new_order) = run(0);
+        assert_ne!(plain_order, new_order, "the renumbering changed nothing");
+        assert!(!plain.features.is_empty());
+        let a = serde_json::to_value(&plain.features).unwrap();
+        let b = serde_json::to_value(&ordered.features).unwrap();
+        let (d, at) = json_diff(&a, &b, &["confidence", "outline"], "features");
+        assert!(d < 1e-9, "features differ by {d:e} at {at}");
+        // An outline is a closed polygon: the same points in the same cyclic order, from
+        // whichever vertex the walk around the rim started at.
+        let near = |p: [f64; 3], q: [f64; 3]| crate::geom::norm(crate::geom::sub(p, q)) < 1e-9;
+        for (x, y) in plain.features.iter().zip(&ordered.features) {
+            let (p, q) = (&x.cross_section.outline, &y.cross_section.outline);
+            assert_eq!(p.len(), q.len());
+            let n = p.len();
+            let same = (0..n.max(1)).any(|r| (0..n).all(|i| near(p[i], q[(i + r) % n])));
+            assert!(same, "outline of feature {} differs", x.id);
+            assert!(
+                (x.confidence - y.confidence).abs() < 0.1,
+                "confidence {} vs {}",
+                x.confidence,
+                y.confidence
+            );
+        }
+        assert_eq!(plain.leftover, ordered.leftover);
+    }
 
     /// Largest relative change of the retention values and the number of vertices whose
     /// retention level changed.

@@ -9,13 +9,14 @@ pub mod halfedges;
 pub mod manifold;
 pub mod primitives;
 pub mod remesh;
+pub mod reorder;
 pub mod validate;
 pub mod weld;
 
 pub use adjacency::{Adjacency, EdgeLengths, components};
 
 use crate::geom::{add, cross, dot, norm, normalize, sub};
-pub use validate::{MeshError, Validation, validate};
+pub use validate::{MeshError, Validation, check, validate};
 
 /// An indexed triangle mesh: positions in the input's own units and counter-clockwise triangles
 /// (seen from outside) indexing into them.

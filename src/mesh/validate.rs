@@ -110,8 +110,15 @@ impl Validation {
     }
 }
 
-/// Validates `mesh`: refuses what cannot be analysed, counts the rest.
-pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
+/// The refusals of [`validate`] alone, without its counts: what the pipeline and the remesher
+/// need before they start (the counts take an adjacency, the components and the fans of
+/// every vertex, about a second of a 1M-vertex mesh).
+pub fn check(mesh: &Mesh) -> Result<(), MeshError> {
+    refusals(mesh).map(|_| ())
+}
+
+/// The refusals of [`validate`]; the number of degenerate triangles when there are none.
+fn refusals(mesh: &Mesh) -> Result<usize, MeshError> {
     let n = mesh.n_vertices();
     if n > u32::MAX as usize {
         return Err(MeshError::TooLarge(n));
@@ -138,6 +145,13 @@ pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
     if n_degenerate == mesh.n_faces() {
         return Err(MeshError::AllDegenerate(n_degenerate));
     }
+    Ok(n_degenerate)
+}
+
+/// Validates `mesh`: refuses what cannot be analysed, counts the rest.
+pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
+    let n = mesh.n_vertices();
+    let n_degenerate = refusals(mesh)?;
     let duplicate_faces = duplicate_faces(mesh).iter().filter(|&&d| d).count();
     let adj = Adjacency::new(mesh);
     let (_, n_components) = components(mesh);

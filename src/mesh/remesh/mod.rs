@@ -33,7 +33,7 @@ mod topology;
 
 use super::halfedges::{next, prev};
 use super::validate::cleaned;
-use super::{Adjacency, Mesh, MeshError, validate};
+use super::{Adjacency, Mesh, MeshError, check};
 use crate::geom::{
     SharpAngle, add, closest_on_segment, closest_on_triangle, dot, norm, scale, sub,
 };
@@ -312,7 +312,7 @@ pub fn remesh(mesh: &Mesh, params: &RemeshParams) -> Result<Remeshed, RemeshErro
     if !(angle > 0.0 && angle < 180.0) {
         return Err(RemeshError::InvalidSharpAngle(angle));
     }
-    validate(mesh)?;
+    check(mesh)?;
     let clean = cleaned(mesh);
     let diag = clean.bbox().map_or(0.0, |b| b.diagonal());
     let l = match params.target_edge {

@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::geom::{cross, normalize};
+use crate::mesh::validate;
 use crate::mesh::{Mesh, primitives};
 use std::f64::consts::PI;
 
