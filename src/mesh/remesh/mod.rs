@@ -644,9 +644,8 @@ impl Remesher {
                 };
                 for (rem, keep) in order {
                     if rem != NONE && self.collapse_ok(h, rem, keep) {
-                        let mut ring = std::mem::take(&mut self.ring);
-                        self.w.collapse(rem, keep, &mut ring);
-                        self.ring = ring;
+                        // `collapse_ok` leaves the ring of `rem` in `self.ring`.
+                        self.w.collapse(rem, keep, &self.ring);
                         count += 1;
                         break;
                     }
@@ -660,7 +659,8 @@ impl Remesher {
         total
     }
 
-    /// Whether edge `h` (between `rem` and `keep`) may be collapsed into `keep`.
+    /// Whether edge `h` (between `rem` and `keep`) may be collapsed into `keep`. When it may,
+    /// `self.ring` holds the ring of `rem` ([`Work::ring`]) on return.
     fn collapse_ok(&mut self, h: u32, rem: u32, keep: u32) -> bool {
         let w = &self.w;
         let feature = w.is_feature(h);
@@ -710,7 +710,8 @@ impl Remesher {
                 }
             }
         }
-        w.ring(rem, &mut self.ring);
+        // `self.ring` still holds the ring of `rem` (from `neighbours` above), which the
+        // caller passes on to the collapse.
         for &hh in &self.ring {
             let f = face(hh);
             if w.tri[f as usize].contains(&keep) {

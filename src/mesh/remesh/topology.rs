@@ -76,19 +76,45 @@ impl Work {
             hline: vec![NONE; 3 * nf],
             free: Vec::new(),
         };
-        let mut directed: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * nf);
-        for h in 0..3 * nf as u32 {
-            directed.push((w.org(h), w.dst(h), h));
-        }
-        directed.sort_unstable();
-        for pair in directed.windows(2) {
-            if pair[0].0 == pair[1].0 && pair[0].1 == pair[1].1 {
-                return Err(BuildError::SameDirection(pair[0].0, pair[0].1));
+        // The halfedges leaving each vertex (counting sort by origin): a halfedge's twin is
+        // among the few leaving its destination, found without a sort or a search over all
+        // of them (on a 1M-vertex mesh, a sort and a binary search per halfedge were a tenth
+        // of the whole recognition).
+        let mut start = vec![0u32; nv + 1];
+        for t in &mesh.triangles {
+            for &v in t {
+                start[v as usize + 1] += 1;
             }
         }
-        for &(a, b, h) in &directed {
-            if let Ok(i) = directed.binary_search_by(|e| (e.0, e.1).cmp(&(b, a))) {
-                w.twin[h as usize] = directed[i].2;
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut out = vec![0u32; 3 * nf];
+        for h in 0..3 * nf as u32 {
+            let a = w.org(h) as usize;
+            out[fill[a] as usize] = h;
+            fill[a] += 1;
+        }
+        let leaving = |v: u32| &out[start[v as usize] as usize..start[v as usize + 1] as usize];
+        // Two halfedges along the same directed edge: the smallest such edge, as a sort of
+        // them all would meet it first.
+        let mut same: Option<(u32, u32)> = None;
+        for h in 0..3 * nf as u32 {
+            let (a, b) = (w.org(h), w.dst(h));
+            if leaving(a).iter().any(|&g| g != h && w.dst(g) == b)
+                && same.is_none_or(|x| (a, b) < x)
+            {
+                same = Some((a, b));
+            }
+        }
+        if let Some((a, b)) = same {
+            return Err(BuildError::SameDirection(a, b));
+        }
+        for h in 0..3 * nf as u32 {
+            let (a, b) = (w.org(h), w.dst(h));
+            if let Some(&g) = leaving(b).iter().find(|&&g| w.dst(g) == a) {
+                w.twin[h as usize] = g;
             }
         }
         let mut incident = vec![0u32; nv];
@@ -141,6 +167,22 @@ impl Work {
         if h0 == NONE {
             return false;
         }
+        // Inside the surface (the common case) one walk counter-clockwise from `h0` gives the
+        // ring in the order the two-pass walk below gives it: from the halfedge after `h0`
+        // round to `h0` itself.
+        let mut h = h0;
+        loop {
+            let t = self.twin[prev(h) as usize];
+            if t == NONE || out.len() > self.twin.len() {
+                break;
+            }
+            out.push(t);
+            if t == h0 {
+                return false;
+            }
+            h = t;
+        }
+        out.clear();
         let mut h = h0;
         let mut boundary = false;
         let mut guard = 0usize;
@@ -330,9 +372,9 @@ impl Work {
 
     /// Removes `rem`, merging it into its neighbour `keep` (which keeps its position). The
     /// caller has checked that this is allowed
-    /// ([`Remesher::collapse_ok`](super::Remesher::collapse_ok)).
-    pub(crate) fn collapse(&mut self, rem: u32, keep: u32, ring: &mut Vec<u32>) {
-        self.ring(rem, ring);
+    /// ([`Remesher::collapse_ok`](super::Remesher::collapse_ok)), and gives the ring of `rem`
+    /// as [`Self::ring`] lists it (that check has just walked it).
+    pub(crate) fn collapse(&mut self, rem: u32, keep: u32, ring: &[u32]) {
         let mut old = Vec::with_capacity(ring.len());
         let mut new = Vec::with_capacity(ring.len());
         let mut lines = Vec::new();
