@@ -18,13 +18,7 @@ impl Halfedges {
     /// Pairs the halfedges of `mesh`.
     pub fn new(mesh: &Mesh) -> Self {
         let nh = 3 * mesh.n_faces();
-        let mut keyed: Vec<(u32, u32, u32)> = (0..nh as u32)
-            .map(|h| {
-                let (a, b) = endpoints(mesh, h);
-                (a.min(b), a.max(b), h)
-            })
-            .collect();
-        keyed.sort_unstable();
+        let keyed = by_edge(mesh);
         let mut twin = vec![NO_TWIN; nh];
         let mut i = 0;
         while i < keyed.len() {
@@ -43,6 +37,35 @@ impl Halfedges {
         }
         Self { twin }
     }
+}
+
+/// Every halfedge as `(smaller end, larger end, halfedge)`, sorted: those of one edge next to
+/// each other. A counting sort by the smaller end, then a sort of each vertex's few entries:
+/// one sort of all of them was a tenth of a second per million vertices, its accesses
+/// scattered over the whole array.
+pub fn by_edge(mesh: &Mesh) -> Vec<(u32, u32, u32)> {
+    let n = mesh.n_vertices();
+    let nh = 3 * mesh.n_faces() as u32;
+    let mut start = vec![0usize; n + 1];
+    for h in 0..nh {
+        let (a, b) = endpoints(mesh, h);
+        start[a.min(b) as usize + 1] += 1;
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut keyed = vec![(0u32, 0u32, 0u32); nh as usize];
+    for h in 0..nh {
+        let (a, b) = endpoints(mesh, h);
+        let lo = a.min(b) as usize;
+        keyed[fill[lo]] = (a.min(b), a.max(b), h);
+        fill[lo] += 1;
+    }
+    for v in 0..n {
+        keyed[start[v]..start[v + 1]].sort_unstable();
+    }
+    keyed
 }
 
 /// The halfedge after `h` in its triangle: `3 f + k` -> `3 f + (k + 1) % 3`. It starts where

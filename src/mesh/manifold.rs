@@ -88,13 +88,7 @@ type Keyed = (u32, u32, u32);
 /// The halfedges of `mesh` grouped by undirected edge: each group as a range of the returned
 /// list, sorted by (smaller end, larger end, halfedge).
 fn edge_groups(mesh: &Mesh) -> (Vec<Keyed>, Vec<(usize, usize)>) {
-    let mut keyed: Vec<(u32, u32, u32)> = (0..3 * mesh.n_faces() as u32)
-        .map(|h| {
-            let (a, b) = endpoints(mesh, h);
-            (a.min(b), a.max(b), h)
-        })
-        .collect();
-    keyed.sort_unstable();
+    let keyed = super::halfedges::by_edge(mesh);
     let mut groups = Vec::new();
     let mut i = 0;
     while i < keyed.len() {
@@ -155,8 +149,10 @@ fn fans(mesh: &Mesh, pair_edges: bool) -> (Corners, usize, usize) {
     let mut corners = Corners::new(3 * mesh.n_faces());
     let (keyed, groups) = edge_groups(mesh);
     let (mut non_manifold, mut unpaired) = (0, 0);
+    let mut hs: Vec<u32> = Vec::new();
     for (i, j) in groups {
-        let hs: Vec<u32> = keyed[i..j].iter().map(|k| k.2).collect();
+        hs.clear();
+        hs.extend(keyed[i..j].iter().map(|k| k.2));
         match hs.len() {
             1 => {}
             // Two triangles: joined whatever their orientation (the refinement reports an
@@ -181,18 +177,48 @@ fn fans(mesh: &Mesh, pair_edges: bool) -> (Corners, usize, usize) {
     (corners, non_manifold, unpaired)
 }
 
-/// For each vertex of `mesh`, the roots of its fans, in order of first corner.
-fn fan_roots(mesh: &Mesh, corners: &mut Corners) -> Vec<Vec<u32>> {
-    let mut roots: Vec<Vec<u32>> = vec![Vec::new(); mesh.n_vertices()];
+/// The roots of each vertex's fans, in order of first corner: one per vertex, and the few
+/// more of the vertices with several fans (flat arrays: a list per vertex was a million
+/// allocations on a 1M-vertex mesh).
+struct FanRoots {
+    /// The root of the fan of each vertex's first corner (`u32::MAX` for an unused vertex).
+    first: Vec<u32>,
+    /// `(vertex, root)` of every further fan, by vertex, then in order of first corner.
+    more: Vec<(u32, u32)>,
+}
+
+fn fan_roots(mesh: &Mesh, corners: &mut Corners) -> FanRoots {
+    let mut first = vec![u32::MAX; mesh.n_vertices()];
+    let mut more: Vec<(u32, u32)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for c in 0..3 * mesh.n_faces() as u32 {
         let v = mesh.triangles[(c / 3) as usize][(c % 3) as usize];
         let r = corners.find(c);
-        let list = &mut roots[v as usize];
-        if !list.contains(&r) {
-            list.push(r);
+        let f = &mut first[v as usize];
+        if *f == u32::MAX {
+            *f = r;
+        } else if *f != r && seen.insert((v, r)) {
+            more.push((v, r));
         }
     }
-    roots
+    // Stable: each vertex's further roots stay in order of first corner.
+    more.sort_by_key(|&(v, _)| v);
+    FanRoots { first, more }
+}
+
+impl FanRoots {
+    /// Number of vertices with more than one fan.
+    fn split_vertices(&self) -> usize {
+        let mut n = 0;
+        let mut last = u32::MAX;
+        for &(v, _) in &self.more {
+            if v != last {
+                n += 1;
+                last = v;
+            }
+        }
+        n
+    }
 }
 
 /// Counts of what makes a mesh non-manifold, for validation.
@@ -208,10 +234,7 @@ pub struct NonManifold {
 /// Counts the pinched vertices and the non-manifold edges of `mesh`.
 pub fn non_manifold(mesh: &Mesh) -> NonManifold {
     let (mut corners, edges, _) = fans(mesh, false);
-    let vertices = fan_roots(mesh, &mut corners)
-        .iter()
-        .filter(|r| r.len() > 1)
-        .count();
+    let vertices = fan_roots(mesh, &mut corners).split_vertices();
     NonManifold { vertices, edges }
 }
 
@@ -222,34 +245,32 @@ pub fn split_non_manifold(mesh: &Mesh) -> Split {
     let roots = fan_roots(mesh, &mut corners);
     let mut positions = mesh.positions.clone();
     let mut to_original: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
-    // The vertex each fan root stands for: the first fan keeps the input's vertex.
-    let mut vertex_of_root = std::collections::HashMap::new();
-    let mut split_vertices = 0;
-    for (v, rs) in roots.iter().enumerate() {
-        if rs.len() > 1 {
-            split_vertices += 1;
-        }
-        for (i, &r) in rs.iter().enumerate() {
-            let id = if i == 0 {
-                v as u32
-            } else {
-                positions.push(mesh.positions[v]);
-                to_original.push(v as u32);
-                (positions.len() - 1) as u32
-            };
-            vertex_of_root.insert(r, id);
-        }
+    let split_vertices = roots.split_vertices();
+    // A vertex's first fan keeps its index, each further one gets a copy (by vertex, then in
+    // order of first corner); the corners of a fan take its vertex.
+    for &(v, _) in &roots.more {
+        positions.push(mesh.positions[v as usize]);
+        to_original.push(v);
     }
-    let copies = positions.len() - mesh.n_vertices();
+    let copies = roots.more.len();
     let triangles = if copies == 0 {
         mesh.triangles.clone()
     } else {
+        let mut vertex_of_root = vec![u32::MAX; 3 * mesh.n_faces()];
+        for (v, &r) in roots.first.iter().enumerate() {
+            if r != u32::MAX {
+                vertex_of_root[r as usize] = v as u32;
+            }
+        }
+        for (i, &(_, r)) in roots.more.iter().enumerate() {
+            vertex_of_root[r as usize] = (mesh.n_vertices() + i) as u32;
+        }
         (0..mesh.n_faces() as u32)
             .map(|f| {
                 let mut t = [0u32; 3];
                 for (k, slot) in t.iter_mut().enumerate() {
                     let r = corners.find(3 * f + k as u32);
-                    *slot = vertex_of_root[&r];
+                    *slot = vertex_of_root[r as usize];
                 }
                 t
             })
