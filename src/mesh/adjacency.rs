@@ -73,33 +73,11 @@ impl Adjacency {
     /// distinct edges. Indices must be in range (see [`super::validate`]).
     pub fn new(mesh: &Mesh) -> Self {
         let n = mesh.n_vertices();
-        // Every triangle side as (smaller end, larger end), sorted: a counting sort by the
-        // smaller end, then a sort of each vertex's few entries (one sort of them all was
-        // most of the time on a million vertices, its accesses scattered).
-        let mut start = vec![0usize; n + 1];
-        let sides = || {
-            mesh.triangles.iter().flat_map(|t| {
-                (0..3).filter_map(move |k| {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    (a != b).then(|| [a.min(b), a.max(b)])
-                })
-            })
-        };
-        for e in sides() {
-            start[e[0] as usize + 1] += 1;
-        }
-        for v in 0..n {
-            start[v + 1] += start[v];
-        }
-        let mut fill = start.clone();
-        let mut directed: Vec<[u32; 2]> = vec![[0, 0]; start[n]];
-        for e in sides() {
-            directed[fill[e[0] as usize]] = e;
-            fill[e[0] as usize] += 1;
-        }
-        for v in 0..n {
-            directed[start[v]..start[v + 1]].sort_unstable();
-        }
+        // Every triangle side as (smaller end, larger end), sorted, degenerate ones left out.
+        let directed = super::halfedges::by_edge(mesh)
+            .into_iter()
+            .filter(|k| k.0 != k.1)
+            .map(|k| [k.0, k.1]);
         let mut edges = Vec::new();
         let mut edge_faces = Vec::new();
         for e in directed {

@@ -188,17 +188,31 @@ pub fn degenerate_faces(mesh: &Mesh) -> Vec<bool> {
 
 /// For each triangle, whether an earlier triangle has the same corners (in any order).
 pub fn duplicate_faces(mesh: &Mesh) -> Vec<bool> {
-    let mut keyed: Vec<([u32; 3], usize)> = mesh
-        .triangles
-        .iter()
-        .enumerate()
-        .map(|(f, t)| {
-            let mut k = *t;
-            k.sort_unstable();
-            (k, f)
-        })
-        .collect();
-    keyed.sort_unstable();
+    // Sorted by corners, then index: a counting sort by the smallest corner, then a sort of
+    // each vertex's few triangles (as `halfedges::by_edge` does for edges).
+    let key = |t: &[u32; 3]| {
+        let mut k = *t;
+        k.sort_unstable();
+        k
+    };
+    let n = mesh.n_vertices();
+    let mut start = vec![0usize; n + 1];
+    for t in &mesh.triangles {
+        start[key(t)[0] as usize + 1] += 1;
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut keyed: Vec<([u32; 3], usize)> = vec![([0; 3], 0); mesh.n_faces()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let k = key(t);
+        keyed[fill[k[0] as usize]] = (k, f);
+        fill[k[0] as usize] += 1;
+    }
+    for v in 0..n {
+        keyed[start[v]..start[v + 1]].sort_unstable();
+    }
     let mut dup = vec![false; mesh.n_faces()];
     for w in keyed.windows(2) {
         if w[0].0 == w[1].0 {
