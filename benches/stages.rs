@@ -321,8 +321,8 @@ fn main() {
             });
             println!(
                 "  {n:>6} {:>9} {run:>3} | end to end (default method): {secs:.3} s (cpu {cpu:.2} s), {} features, \
-                 heat stages on {heat_n} vertices, peak resident {:.2} GiB (the process's, \
-                 remeshing the test mesh included)",
+                 heat stages on {heat_n} vertices, peak resident {:.2} GiB (the process's so far: \
+                 making or reading the test mesh and earlier sizes included)",
                 fine.n_vertices(),
                 r.report.features.len(),
                 peak_resident_gib()

@@ -332,6 +332,33 @@ mod tests {
         Mesh::new(positions, triangles)
     }
 
+    /// `halfedges::by_edge` (a counting sort) gives the order of one sort of all the
+    /// halfedges, on a mesh with a non-manifold edge (four halfedges on it) and a scattered
+    /// numbering.
+    #[test]
+    fn halfedges_by_edge_is_the_full_sort() {
+        let mut m = two_boxes([1.0, 0.0, 0.0]);
+        m.triangles.reverse();
+        let n = m.n_vertices() as u32;
+        for t in m.triangles.iter_mut() {
+            *t = t.map(|v| (v * 5 + 3) % n);
+        }
+        let mut full: Vec<(u32, u32, u32)> = (0..3 * m.n_faces() as u32)
+            .map(|h| {
+                let (a, b) = endpoints(&m, h);
+                (a.min(b), a.max(b), h)
+            })
+            .collect();
+        full.sort_unstable();
+        let by = crate::mesh::halfedges::by_edge(&m);
+        assert_eq!(by, full);
+        let (_, groups) = edge_groups(&m);
+        assert!(
+            groups.iter().any(|&(i, j)| j - i == 4),
+            "no non-manifold edge"
+        );
+    }
+
     #[test]
     fn a_manifold_mesh_comes_back_unchanged() {
         let m = primitives::icosphere(1.0, 2);
