@@ -112,7 +112,7 @@ impl Validation {
 
 /// The refusals of [`validate`] alone, without its counts: what the pipeline and the remesher
 /// need before they start (the counts take an adjacency, the components and the fans of
-/// every vertex, about a second of a 1M-vertex mesh).
+/// every vertex: called twice, they were 14% of a 1M-vertex recognition, measured with perf).
 pub fn check(mesh: &Mesh) -> Result<(), MeshError> {
     refusals(mesh).map(|_| ())
 }
