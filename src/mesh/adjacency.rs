@@ -73,16 +73,11 @@ impl Adjacency {
     /// distinct edges. Indices must be in range (see [`super::validate`]).
     pub fn new(mesh: &Mesh) -> Self {
         let n = mesh.n_vertices();
-        let mut directed: Vec<[u32; 2]> = Vec::with_capacity(3 * mesh.n_faces());
-        for t in &mesh.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a != b {
-                    directed.push([a.min(b), a.max(b)]);
-                }
-            }
-        }
-        directed.sort_unstable();
+        // Every triangle side as (smaller end, larger end), sorted, degenerate ones left out.
+        let directed = super::halfedges::by_edge(mesh)
+            .into_iter()
+            .filter(|k| k.0 != k.1)
+            .map(|k| [k.0, k.1]);
         let mut edges = Vec::new();
         let mut edge_faces = Vec::new();
         for e in directed {

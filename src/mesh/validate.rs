@@ -110,8 +110,15 @@ impl Validation {
     }
 }
 
-/// Validates `mesh`: refuses what cannot be analysed, counts the rest.
-pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
+/// The refusals of [`validate`] alone, without its counts: what the pipeline and the remesher
+/// need before they start (the counts take an adjacency, the components and the fans of
+/// every vertex: called twice, they were 14% of a 1M-vertex recognition, measured with perf).
+pub fn check(mesh: &Mesh) -> Result<(), MeshError> {
+    refusals(mesh).map(|_| ())
+}
+
+/// The refusals of [`validate`]; the number of degenerate triangles when there are none.
+fn refusals(mesh: &Mesh) -> Result<usize, MeshError> {
     let n = mesh.n_vertices();
     if n > u32::MAX as usize {
         return Err(MeshError::TooLarge(n));
@@ -138,6 +145,13 @@ pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
     if n_degenerate == mesh.n_faces() {
         return Err(MeshError::AllDegenerate(n_degenerate));
     }
+    Ok(n_degenerate)
+}
+
+/// Validates `mesh`: refuses what cannot be analysed, counts the rest.
+pub fn validate(mesh: &Mesh) -> Result<Validation, MeshError> {
+    let n = mesh.n_vertices();
+    let n_degenerate = refusals(mesh)?;
     let duplicate_faces = duplicate_faces(mesh).iter().filter(|&&d| d).count();
     let adj = Adjacency::new(mesh);
     let (_, n_components) = components(mesh);
@@ -174,17 +188,31 @@ pub fn degenerate_faces(mesh: &Mesh) -> Vec<bool> {
 
 /// For each triangle, whether an earlier triangle has the same corners (in any order).
 pub fn duplicate_faces(mesh: &Mesh) -> Vec<bool> {
-    let mut keyed: Vec<([u32; 3], usize)> = mesh
-        .triangles
-        .iter()
-        .enumerate()
-        .map(|(f, t)| {
-            let mut k = *t;
-            k.sort_unstable();
-            (k, f)
-        })
-        .collect();
-    keyed.sort_unstable();
+    // Sorted by corners, then index: a counting sort by the smallest corner, then a sort of
+    // each vertex's few triangles (as `halfedges::by_edge` does for edges).
+    let key = |t: &[u32; 3]| {
+        let mut k = *t;
+        k.sort_unstable();
+        k
+    };
+    let n = mesh.n_vertices();
+    let mut start = vec![0usize; n + 1];
+    for t in &mesh.triangles {
+        start[key(t)[0] as usize + 1] += 1;
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut keyed: Vec<([u32; 3], usize)> = vec![([0; 3], 0); mesh.n_faces()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let k = key(t);
+        keyed[fill[k[0] as usize]] = (k, f);
+        fill[k[0] as usize] += 1;
+    }
+    for v in 0..n {
+        keyed[start[v]..start[v + 1]].sort_unstable();
+    }
     let mut dup = vec![false; mesh.n_faces()];
     for w in keyed.windows(2) {
         if w[0].0 == w[1].0 {
