@@ -166,6 +166,10 @@ fn main() {
     let mut cache: Option<PathBuf> = None;
     // With --morton, the test mesh is renumbered along a Z-order curve first.
     let mut morton = false;
+    // With --heat-stages always, the end-to-end run takes the heat stages on every mesh (the
+    // default, auto, runs them only where the faces leave surface open: on none of the test
+    // meshes, whose end-to-end time is then the faces' alone).
+    let mut heat_stages = shape_terra::params::HeatStages::Auto;
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < argv.len() {
@@ -192,6 +196,15 @@ fn main() {
                 cache = Some(PathBuf::from(&argv[i]));
             }
             "--end-to-end-only" => end_to_end_only = true,
+            "--heat-stages" => {
+                i += 1;
+                heat_stages = match argv[i].as_str() {
+                    "auto" => shape_terra::params::HeatStages::Auto,
+                    "always" => shape_terra::params::HeatStages::Always,
+                    "never" => shape_terra::params::HeatStages::Never,
+                    other => panic!("--heat-stages auto|always|never, not {other}"),
+                };
+            }
             "--tol" => {
                 i += 1;
                 sp.tol = argv[i].parse().expect("--tol 1e-8");
@@ -309,18 +322,20 @@ fn main() {
             );
         }
         // The whole recognition as `shape-terra recognize` runs it with the default
-        // parameters (heat stages on a proxy when the mesh is finer than `proxy_vertices`).
+        // parameters (heat stages, where they run, on a proxy when the mesh is finer than
+        // `proxy_vertices`), `heat_stages` as --heat-stages says.
+        let mut params = Params::default();
+        params.heat_stages = heat_stages;
         for run in 0..runs {
             let (t0, c0) = (Instant::now(), cpu_seconds());
-            let r = recognize_with_signature(&fine, &Params::default(), &mut Silent)
-                .expect("recognize");
+            let r = recognize_with_signature(&fine, &params, &mut Silent).expect("recognize");
             let secs = t0.elapsed().as_secs_f64();
             let cpu = cpu_seconds() - c0;
             let heat_n: usize = r.signature.as_ref().map_or(0, |s| {
                 s.components.iter().map(|c| c.heat_mesh.n_vertices()).sum()
             });
             println!(
-                "  {n:>6} {:>9} {run:>3} | end to end (default method): {secs:.3} s (cpu {cpu:.2} s), {} features, \
+                "  {n:>6} {:>9} {run:>3} | end to end (default method, heat_stages {heat_stages:?}): {secs:.3} s (cpu {cpu:.2} s), {} features, \
                  heat stages on {heat_n} vertices, peak resident {:.2} GiB (the process's so far: \
                  making or reading the test mesh and earlier sizes included)",
                 fine.n_vertices(),
