@@ -421,11 +421,29 @@ fn recognize_ordered(
     })
 }
 
+/// Working-mesh vertices as the input's, ascending.
+fn input_ids(vertices: &[u32], to_input: &[u32]) -> Vec<u32> {
+    let mut out: Vec<u32> = vertices.iter().map(|&v| to_input[v as usize]).collect();
+    out.sort_unstable();
+    out
+}
+
+/// A measured profile and its outline (on the host) as the report's cross-section.
+fn cross_section(
+    profile: crate::features::profile::Profile,
+    outline: Vec<[f64; 3]>,
+) -> CrossSection {
+    CrossSection {
+        shape: profile.shape.to_string(),
+        area: profile.area,
+        dimensions: profile.dimensions,
+        outline,
+    }
+}
+
 /// A feature on open surface ([`ambiguity::propose`]) as a report feature over the input's
 /// vertices.
 fn open_report_feature(work: &Mesh, f: ambiguity::OpenFeature, to_input: &[u32]) -> Feature {
-    let mut vertices: Vec<u32> = f.vertices.iter().map(|&v| to_input[v as usize]).collect();
-    vertices.sort_unstable();
     Feature {
         id: 0,
         kind: f.kind,
@@ -434,13 +452,8 @@ fn open_report_feature(work: &Mesh, f: ambiguity::OpenFeature, to_input: &[u32])
         height: f.height,
         centroid: centroid(work, &f.vertices),
         base_point: f.base_point,
-        cross_section: CrossSection {
-            shape: f.profile.shape.to_string(),
-            area: f.profile.area,
-            dimensions: f.profile.dimensions,
-            outline: f.outline,
-        },
-        vertices,
+        cross_section: cross_section(f.profile, f.outline),
+        vertices: input_ids(&f.vertices, to_input),
         // The heat contrast that proposed it, over twice the least one that would (so 0.5 at
         // the threshold, 1 from twice it).
         confidence: (f.contrast / (2.0 * ambiguity::MIN_HEAT_CONTRAST)).clamp(0.0, 1.0),
@@ -463,8 +476,7 @@ fn to_report_feature(
     to_input: &[u32],
 ) -> Feature {
     let c = centroid(work, &f.vertices);
-    let mut vertices: Vec<u32> = f.vertices.iter().map(|&v| to_input[v as usize]).collect();
-    vertices.sort_unstable();
+    let vertices = input_ids(&f.vertices, to_input);
     let mut direction = f.direction;
     if f.through && !rims::canonical(direction) {
         direction = [-direction[0], -direction[1], -direction[2]];
@@ -477,12 +489,7 @@ fn to_report_feature(
         height: f.height,
         centroid: c,
         base_point: f.base_point,
-        cross_section: CrossSection {
-            shape: f.profile.shape.to_string(),
-            area: f.profile.area,
-            dimensions: f.profile.dimensions,
-            outline: f.outline,
-        },
+        cross_section: cross_section(f.profile, f.outline),
         vertices,
         // The rim's agreement with the kind, weighed down by a quarter when the heat
         // islands do not cover the feature.

@@ -33,22 +33,10 @@ pub enum CliError {
         /// The output path given.
         path: PathBuf,
     },
-    /// The feature index could not be opened, read or written.
-    #[error("{}: {message}", path.display())]
-    Db {
-        /// The database file.
-        path: PathBuf,
-        /// SQLite's message, or what is wrong with the file.
-        message: String,
-    },
-    /// An input path of `batch` is unusable (missing, an unreadable folder, a bad pattern).
-    #[error("{}: {message}", path.display())]
-    Input {
-        /// The path given.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-    },
+    /// The feature index could not be opened, read or written, or an input path of `batch`
+    /// is unusable (missing, an unreadable folder, a bad pattern): the library's own error.
+    #[error(transparent)]
+    Index(#[from] index::Error),
     /// An output could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {
@@ -85,21 +73,20 @@ impl From<ReadError> for CliError {
     }
 }
 
-impl From<index::Error> for CliError {
-    fn from(e: index::Error) -> Self {
-        match e {
-            index::Error::Db { path, message } => CliError::Db { path, message },
-            index::Error::Input { path, message } => CliError::Input { path, message },
-        }
-    }
-}
-
 /// A database error naming the file.
 pub fn db_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::Db {
+    CliError::Index(index::Error::Db {
         path: path.to_path_buf(),
         message: e.to_string(),
-    }
+    })
+}
+
+/// An unusable input path, naming it.
+pub fn input_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Index(index::Error::Input {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 /// Whether `path` means standard output.

@@ -1,8 +1,8 @@
 //! `shape-terra similar`: the indexed parts ranked by how alike their features are to a part's
 //! (`shape_terra::similar`: invariant to pose, numbering and meshing).
 
-use crate::common::db_error;
 use crate::common::{CliError, print_stdout, read_options};
+use crate::common::{db_error, input_error};
 use crate::find_cmd::round;
 use crate::params_args::ParamArgs;
 use rusqlite::OptionalExtension;
@@ -66,10 +66,7 @@ fn query(
     let path = Path::new(&args.part);
     let mut found = by("path", &args.part)?;
     if found.is_none() && path.is_file() {
-        let sha = sha256_file(path).map_err(|e| CliError::Input {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let sha = sha256_file(path).map_err(|e| input_error(path, e))?;
         found = by("sha256", &sha)?;
         if found.is_none() {
             let mut params = shape_terra::Params::default();
@@ -86,19 +83,19 @@ fn query(
         }
     }
     match found {
-        None => Err(CliError::Input {
-            path: path.to_path_buf(),
-            message: format!("not in {} and not a mesh file", args.db.display()),
-        }),
+        None => Err(input_error(
+            path,
+            format!("not in {} and not a mesh file", args.db.display()),
+        )),
         Some((id, status, report)) => match (status.as_str(), report) {
             ("ok", Some(text)) => Ok((
                 Signature::from_report(&parse_report(&args.db, id, &text)?),
                 Some(id),
             )),
-            _ => Err(CliError::Input {
-                path: path.to_path_buf(),
-                message: "indexed as failed: no features to compare".into(),
-            }),
+            _ => Err(input_error(
+                path,
+                "indexed as failed: no features to compare",
+            )),
         },
     }
 }
