@@ -232,13 +232,8 @@ pub unsafe extern "C" fn st_part_recognize(
             }
             s.to_ascii_lowercase()
         };
-        let default_params;
-        let p: &Params = if params.is_null() {
-            default_params = Params::default();
-            &default_params
-        } else {
-            unsafe { &(*params).params }
-        };
+        let p = unsafe { super::params::params_or_default(params) };
+        let p: &Params = &p;
         let input = Input { file, shown };
         let row = index::recognize_part(&input, sha, p, &ReadOptions::default());
         let part = st_part {
@@ -393,13 +388,8 @@ pub unsafe extern "C" fn st_index_params_differ(
     out: *mut bool,
 ) -> st_status {
     ffi_guard!("st_index_params_differ", [index, out], {
-        let default_params;
-        let p: &Params = if params.is_null() {
-            default_params = Params::default();
-            &default_params
-        } else {
-            unsafe { &(*params).params }
-        };
+        let p = unsafe { super::params::params_or_default(params) };
+        let p: &Params = &p;
         let differ = unsafe { &*index }.with(|c| index::db::params_differ(c, p))?;
         unsafe { *out = differ };
         Ok(st_status::ST_OK)

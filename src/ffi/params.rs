@@ -16,6 +16,21 @@ pub struct st_params {
     json: CString,
 }
 
+/// The parameters behind `params`, or the defaults for NULL (every entry point that takes
+/// parameters accepts NULL for the defaults).
+///
+/// # Safety
+/// `params` is NULL or a live `st_params`.
+pub(crate) unsafe fn params_or_default<'a>(
+    params: *const st_params,
+) -> std::borrow::Cow<'a, Params> {
+    if params.is_null() {
+        std::borrow::Cow::Owned(Params::default())
+    } else {
+        std::borrow::Cow::Borrowed(unsafe { &(*params).params })
+    }
+}
+
 impl st_params {
     /// Wraps `params`.
     fn new(params: Params) -> Self {

@@ -59,13 +59,8 @@ pub unsafe extern "C" fn st_recognize(
 ) -> st_status {
     ffi_guard!("st_recognize", [mesh, out], clear[out], {
         let m = unsafe { &*mesh };
-        let default_params;
-        let p: &Params = if params.is_null() {
-            default_params = Params::default();
-            &default_params
-        } else {
-            unsafe { &(*params).params }
-        };
+        let p = unsafe { super::params::params_or_default(params) };
+        let p: &Params = &p;
         let result = match progress {
             Some(callback) => {
                 let mut cb = CProgress {
