@@ -211,7 +211,7 @@ pub fn propose(
     region: &Region,
     retention: &[f64],
 ) -> Option<OpenFeature> {
-    use crate::geom::{add, dot, normalize, plane_basis, scale, sub};
+    use crate::geom::{add, dot, normalize, plane_basis, scale};
     use crate::report::FeatureKind;
     let vertices = mesh.vertices_of(&region.triangles);
     // The rim: the region's boundary edges, and the faces just outside them.
@@ -239,18 +239,9 @@ pub fn propose(
     if rim.len() < 3 {
         return None;
     }
-    let c = crate::geom::mean(&rim);
-    let mut m = [[0.0; 3]; 3];
-    for &p in &rim {
-        let d = sub(p, c);
-        for i in 0..3 {
-            for j in 0..3 {
-                m[i][j] += d[i] * d[j];
-            }
-        }
-    }
-    let (_, vecs) = super::surfaces::sym3_eigen(m)?;
-    let mut n = normalize(vecs[0]);
+    let axes = super::surfaces::principal_axes(&rim)?;
+    let c = axes.mean;
+    let mut n = normalize(axes.vectors[0]);
     if dot(n, outside_normal) < 0.0 {
         n = scale(n, -1.0);
     }

@@ -79,22 +79,12 @@ pub fn axis_by_centroids(points: &[[f64; 3]]) -> Option<[f64; 3]> {
     if points.len() < 2 {
         return None;
     }
-    let c = crate::geom::mean(points);
-    // Principal direction of the 3 x 3 scatter matrix = first right singular vector.
-    let mut s = [[0.0; 3]; 3];
-    for p in points {
-        let d = sub(*p, c);
-        for i in 0..3 {
-            for j in 0..3 {
-                s[i][j] += d[i] * d[j];
-            }
-        }
-    }
-    let (vals, vecs) = surfaces::sym3_eigen(s)?;
-    if vals[2] <= 0.0 {
+    // Principal direction of the scatter matrix = first right singular vector.
+    let axes = surfaces::principal_axes(points)?;
+    if axes.values[2] <= 0.0 {
         return None;
     }
-    let mut a = normalize(vecs[2]);
+    let mut a = normalize(axes.vectors[2]);
     let span = sub(points[points.len() - 1], points[0]);
     if dot(a, span) < 0.0 {
         a = [-a[0], -a[1], -a[2]];

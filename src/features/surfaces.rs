@@ -329,21 +329,46 @@ pub fn mesh_noise(mesh: &Mesh, planar_faces: &[&[u32]]) -> f64 {
 /// A curved fit is kept only when its RMS distance is under this fraction of the best plane's.
 pub const MAX_RMS_OF_PLANE: f64 = 0.25;
 
-/// RMS distance of `verts` to their least-squares plane.
-fn plane_rms(verts: &[[f64; 3]]) -> Option<f64> {
-    let n = verts.len() as f64;
-    let c = crate::geom::mean(verts);
+/// The principal axes of a set of points ([`principal_axes`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrincipalAxes {
+    /// Their mean, in mesh units.
+    pub mean: [f64; 3],
+    /// Eigenvalues of their covariance, ascending, in squared mesh units.
+    pub values: [f64; 3],
+    /// The unit eigenvectors, in the order of `values`.
+    pub vectors: [[f64; 3]; 3],
+}
+
+/// The principal axes of `points`. The least eigenvector is the normal of their
+/// least-squares plane (the square root of its eigenvalue their RMS distance to it), the
+/// greatest the direction of their best-fit line. `None` for no points.
+pub fn principal_axes(points: &[[f64; 3]]) -> Option<PrincipalAxes> {
+    if points.is_empty() {
+        return None;
+    }
+    let n = points.len() as f64;
+    let mean = crate::geom::mean(points);
     let mut m = [[0.0; 3]; 3];
-    for &p in verts {
-        let d = sub(p, c);
+    for &p in points {
+        let d = sub(p, mean);
         for i in 0..3 {
             for j in 0..3 {
                 m[i][j] += d[i] * d[j] / n;
             }
         }
     }
-    let (vals, _) = sym3_eigen(m)?;
-    Some(vals[0].max(0.0).sqrt())
+    let (values, vectors) = sym3_eigen(m)?;
+    Some(PrincipalAxes {
+        mean,
+        values,
+        vectors,
+    })
+}
+
+/// RMS distance of `verts` to their least-squares plane.
+fn plane_rms(verts: &[[f64; 3]]) -> Option<f64> {
+    Some(principal_axes(verts)?.values[0].max(0.0).sqrt())
 }
 
 /// RMS distance to `surf` of the vertices of `triangles` (each once): a face's noise about its
