@@ -449,13 +449,40 @@ class Library:
         return Index(self, out)
 
 
-class Index:
+class _Owned:
+    """A library object owned by Python: freed once, by :meth:`close`, ``with`` or garbage
+    collection. Subclasses name the library's free function in ``_FREE``."""
+
+    _FREE = ""
+
+    def __init__(self, lib: "Library", handle: ctypes.c_void_p):
+        self._lib = lib
+        self._h = handle
+
+    def close(self):
+        """Frees the object (idempotent)."""
+        if self._h:
+            getattr(self._lib, self._FREE)(self._h)
+            self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+class Index(_Owned):
     """An index-v1 database open for writing, with the writer of ``shape-terra batch``. Close it
     with :meth:`close` or ``with``."""
 
-    def __init__(self, lib: Library, handle: ctypes.c_void_p):
-        self._lib = lib
-        self._h = handle
+    _FREE = "st_index_free"
 
     def _handle(self):
         if not self._h:
@@ -496,23 +523,6 @@ class Index:
         self._lib._check(self._lib.st_index_delete_errors(self._handle(), ctypes.byref(n)), "writing the index")
         return n.value
 
-    def close(self):
-        """Closes the database (idempotent)."""
-        if self._h:
-            self._lib.st_index_free(self._h)
-            self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
 
 
 def _flat_array(values, name, code):
@@ -561,30 +571,10 @@ def _pointer(a, ctype):
     return a.ctypes.data_as(ctypes.POINTER(ctype))
 
 
-class MeshHandle:
+class MeshHandle(_Owned):
     """An ``st_mesh`` owned by Python; freed by :meth:`close`, ``with`` or garbage collection."""
 
-    def __init__(self, lib: Library, handle: ctypes.c_void_p):
-        self._lib = lib
-        self._h = handle
-
-    def close(self):
-        """Frees the mesh (idempotent)."""
-        if self._h:
-            self._lib.st_mesh_free(self._h)
-            self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
+    _FREE = "st_mesh_free"
 
 
 _loaded = {}
