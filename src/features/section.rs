@@ -15,8 +15,12 @@
 //!   draft reported.
 //! - Base (boss) or rim (pocket) blend: the rim's offset beyond the wall extrapolated to the
 //!   host plane, `s`. A fillet of radius `r` between perpendicular faces gives `s = r`, a
-//!   45-degree chamfer of leg `c` gives `s = c`. The section at `s / 2` tells them apart: the
-//!   excess offset there is `s / 2` for a chamfer and `s (1 - cos 30)`, 0.13 s, for a fillet.
+//!   45-degree chamfer of leg `c` gives `s = c`. The kind is not read from sections (between
+//!   vertex rows they read the mesh's chords; that misread the fillets of 2 mm meshes as
+//!   chamfers) but from the band's facets: a chamfer's all lean at one angle to the host, a
+//!   fillet's spread over its turn. A band with no vertex row inside it is one row of facets,
+//!   the same bevel for both kinds; it reads by its edge, a fillet on a concave edge (base,
+//!   floor: a cutter's corner radius), a chamfer on a convex one (top, rim: deburring).
 //! - Top (boss) or floor (pocket) blend: the same between the cap face (its area and perimeter)
 //!   and the wall extrapolated to the cap's height.
 
@@ -257,19 +261,39 @@ pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
     let resolution_deg = (3.0 * slope_error).atan().to_degrees();
     // A blend smaller than 1.5% of the section's size is below what the mesh resolves.
     let least = 0.015 * am.sqrt();
+    // The feature's vertices by height above the host (into the feature, mesh units).
+    let heights = vertex_heights(mesh, f);
     let mut blends = Vec::new();
-    let mut blend = |size: f64, edge: BlendEdge, mid_height: f64, outward: f64| {
+    let mut blend = |size: f64, edge: BlendEdge, mid_height: f64| {
         if size <= least || size >= 0.45 * h {
             return;
         }
-        // The excess offset halfway across the blend: s/2 for a chamfer, 0.13 s for a
-        // fillet; the threshold 0.3 s lies between.
-        let Some(half) = at(mid_height) else { return };
-        let excess = outward * (offset(am, pm, half.area) - wall_at(mid_height));
-        let kind = if excess > 0.3 * size {
-            BlendKind::Chamfer
+        let kind = if !band_resolved(&heights, mid_height, size) {
+            // One row of facets spans the band: the mesh holds its two border lines and
+            // nothing between, so it is a bevel whatever the designed edge was (a 2 mm mesh
+            // of an r 0.5 fillet is exactly a 45 degree chamfer of leg 0.5). No section can
+            // tell the kinds apart; where the edge is reads the kind instead. A concave edge
+            // (a boss's base, a pocket's floor) is where a cutter's corner radius leaves a
+            // fillet, and an inside chamfer needs a form tool; a convex edge (a boss's top, a
+            // pocket's rim) is where deburring leaves a chamfer.
+            match edge {
+                BlendEdge::Base | BlendEdge::Floor => BlendKind::Fillet,
+                BlendEdge::Top | BlendEdge::Rim => BlendKind::Chamfer,
+            }
         } else {
-            BlendKind::Fillet
+            // A chamfer is one plane (a cone round a circle): its facets all lean at one
+            // angle to the host. A fillet turns through the blend's 90 degrees, so its facets
+            // lean at angles spread over that turn: two rows of facets on an r 1 fillet lean
+            // at 37 and 82 degrees (spread 17), a CAD tessellation's at 0 to 90 (spread 26),
+            // a chamfer's at 45 give or take the noise (3 degrees at sigma 0.05 over a 1.4 mm
+            // band). The sections cannot say it: between vertex rows they read the chords.
+            if tilt_spread_deg(mesh, f, mid_height - 0.5 * size, mid_height + 0.5 * size)
+                .is_some_and(|spread| spread < MAX_CHAMFER_SPREAD_DEG)
+            {
+                BlendKind::Chamfer
+            } else {
+                BlendKind::Fillet
+            }
         };
         blends.push(Blend { edge, kind, size });
     };
@@ -280,7 +304,7 @@ pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
     } else {
         BlendEdge::Rim
     };
-    blend(s_base, base_edge, 0.5 * s_base, 1.0);
+    blend(s_base, base_edge, 0.5 * s_base);
     if let (Some((ac, _)), false) = (f.cap, f.through) {
         let s_top = wall_at(h) - offset(am, pm, ac);
         let top_edge = if f.sign > 0.0 {
@@ -288,7 +312,7 @@ pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
         } else {
             BlendEdge::Floor
         };
-        blend(s_top, top_edge, h - 0.5 * s_top, -1.0);
+        blend(s_top, top_edge, h - 0.5 * s_top);
     }
     Some(Walls {
         mid,
@@ -296,6 +320,77 @@ pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
         resolution_deg,
         blends,
     })
+}
+
+/// Heights of a feature's vertices above its host plane, measured into the feature (up a
+/// boss, down a pocket), sorted.
+fn vertex_heights(mesh: &Mesh, f: &FeatureShape) -> Vec<f64> {
+    let mut seen = std::collections::HashSet::new();
+    let mut out: Vec<f64> = f
+        .triangles
+        .iter()
+        .flat_map(|&t| mesh.triangles[t as usize])
+        .filter(|&v| seen.insert(v))
+        .map(|v| f.sign * (dot(f.n, mesh.positions[v as usize]) - f.d0))
+        .collect();
+    out.sort_by(f64::total_cmp);
+    out
+}
+
+/// Area-weighted standard deviation of the lean of a blend band's facets (degrees from the
+/// host plane) below which the band is a chamfer: 10 (see [`walls`]).
+const MAX_CHAMFER_SPREAD_DEG: f64 = 10.0;
+
+/// The area-weighted standard deviation, in degrees, of the angle between the host's normal
+/// and the normals of the feature's facets lying in the band of heights `lo..hi` (every corner
+/// within a tenth of the band's width of it, not all on one of its border lines), leaving out
+/// facets flat to the host or parallel to the walls (under 3 or over 87 degrees: the cap and
+/// the wall rows next to the band). `None` when no facet qualifies.
+fn tilt_spread_deg(mesh: &Mesh, f: &FeatureShape, lo: f64, hi: f64) -> Option<f64> {
+    let tol = 0.1 * (hi - lo);
+    let height = |v: u32| f.sign * (dot(f.n, mesh.positions[v as usize]) - f.d0);
+    let (mut w, mut sum, mut sum2) = (0.0, 0.0, 0.0);
+    for &t in f.triangles {
+        let hs = mesh.triangles[t as usize].map(height);
+        if hs.iter().any(|&y| y < lo - tol || y > hi + tol)
+            || hs.iter().all(|&y| (y - lo).abs() <= tol)
+            || hs.iter().all(|&y| (y - hi).abs() <= tol)
+        {
+            continue;
+        }
+        let area = mesh.face_area(t as usize);
+        if area <= 0.0 {
+            continue;
+        }
+        let lean = dot(mesh.face_normal(t as usize), f.n)
+            .abs()
+            .min(1.0)
+            .acos()
+            .to_degrees();
+        if !(3.0..=87.0).contains(&lean) {
+            continue;
+        }
+        w += area;
+        sum += area * lean;
+        sum2 += area * lean * lean;
+    }
+    (w > 0.0).then(|| (sum2 / w - (sum / w).powi(2)).max(0.0).sqrt())
+}
+
+/// Whether the mesh has vertex rows inside a blend band of width `size` centred at height
+/// `mid` (its middle 60%): at least a quarter as many vertices as lie on the band's two border
+/// lines (within 15% of the size from each). Without them one row of facets spans the band;
+/// noise moves a border vertex inside now and then, hence a ratio rather than any vertex.
+fn band_resolved(heights: &[f64], mid: f64, size: f64) -> bool {
+    let count = |lo: f64, hi: f64| {
+        let a = heights.partition_point(|&x| x < lo);
+        heights.partition_point(|&x| x <= hi).saturating_sub(a)
+    };
+    let half = 0.5 * size;
+    let inner = count(mid - 0.3 * size, mid + 0.3 * size);
+    let borders = count(mid - half - 0.15 * size, mid - half + 0.15 * size)
+        + count(mid + half - 0.15 * size, mid + half + 0.15 * size);
+    inner > 0 && 4 * inner >= borders
 }
 
 /// Area and perimeter of a set of triangles projected on the plane normal to `n`, the
@@ -406,5 +501,129 @@ mod tests {
         let poly = 0.5 * m as f64 * 25.0 * (2.0 * std::f64::consts::PI / m as f64).sin();
         assert!((s.area - poly).abs() < 1e-9 * poly, "{} vs {poly}", s.area);
         assert!(section(&mesh, &all, n, 11.0, crate::geom::plane_basis(n)).is_none());
+    }
+
+    /// A closed surface of revolution about z: rings of `m` vertices at the profile's (radius,
+    /// height) points from the base (z = 0) up, closed by a fan at the top; and the blends
+    /// `walls` reads on it as a boss, its rim the base ring's polygon and its cap the top's.
+    fn revolved_blends(profile: &[(f64, f64)], m: usize) -> Vec<Blend> {
+        let mut positions = Vec::new();
+        for &(r, z) in profile {
+            for i in 0..m {
+                let a = 2.0 * std::f64::consts::PI * i as f64 / m as f64;
+                positions.push([r * a.cos(), r * a.sin(), z]);
+            }
+        }
+        let top = profile.last().unwrap().1;
+        positions.push([0.0, 0.0, top]);
+        let (m32, centre) = (m as u32, (positions.len() - 1) as u32);
+        let mut triangles = Vec::new();
+        for ring in 0..profile.len() as u32 - 1 {
+            for i in 0..m32 {
+                let (a, b) = (ring * m32 + i, ring * m32 + (i + 1) % m32);
+                triangles.push([a, b, b + m32]);
+                triangles.push([a, b + m32, a + m32]);
+            }
+        }
+        let last = (profile.len() as u32 - 1) * m32;
+        for i in 0..m32 {
+            triangles.push([last + i, last + (i + 1) % m32, centre]);
+        }
+        let mesh = Mesh {
+            positions,
+            triangles,
+        };
+        let all: Vec<u32> = (0..mesh.n_faces() as u32).collect();
+        let polygon = |r: f64| {
+            let t = 2.0 * std::f64::consts::PI / m as f64;
+            (
+                0.5 * m as f64 * r * r * t.sin(),
+                2.0 * m as f64 * r * (0.5 * t).sin(),
+            )
+        };
+        let shape = FeatureShape {
+            triangles: &all,
+            n: [0.0, 0.0, 1.0],
+            d0: 0.0,
+            sign: 1.0,
+            height: top,
+            rim: polygon(profile[0].0),
+            cap: Some(polygon(profile.last().unwrap().0)),
+            through: false,
+        };
+        walls(&mesh, &shape).expect("sections").blends
+    }
+
+    /// An r 8 boss 10 high: a base blend of size `sb` in `kb` facet rows (fillet or chamfer),
+    /// wall rings every 1, a top blend of size `st` in `kt` rows; the blends `walls` reads.
+    fn boss_blends(base: (bool, f64, usize), top: (bool, f64, usize)) -> Vec<Blend> {
+        let quarter = std::f64::consts::FRAC_PI_2;
+        // Points across a blend of size s from its outer end (u = 0) to the wall (u = 1), as
+        // (offset out of the wall, distance from the outer end).
+        let across = |fillet: bool, s: f64, k: usize| -> Vec<(f64, f64)> {
+            (0..=k)
+                .map(|i| {
+                    let u = i as f64 / k as f64;
+                    if fillet {
+                        let a = u * quarter;
+                        (s * (1.0 - a.sin()), s * (1.0 - a.cos()))
+                    } else {
+                        (s * (1.0 - u), s * u)
+                    }
+                })
+                .collect()
+        };
+        let mut profile: Vec<(f64, f64)> = across(base.0, base.1, base.2)
+            .into_iter()
+            .map(|(o, y)| (8.0 + o, y))
+            .collect();
+        let mut z = base.1.ceil();
+        while z < 10.0 - top.1 - 0.5 {
+            profile.push((8.0, z));
+            z += 1.0;
+        }
+        let mut t = across(top.0, top.1, top.2);
+        t.reverse();
+        profile.extend(t.into_iter().map(|(o, y)| (8.0 - o, 10.0 - y)));
+        revolved_blends(&profile, 96)
+    }
+
+    fn kinds(blends: &[Blend]) -> Vec<(BlendEdge, BlendKind)> {
+        blends.iter().map(|b| (b.edge, b.kind)).collect()
+    }
+
+    #[test]
+    fn resolved_blends_are_told_apart_by_the_lean_of_their_facets() {
+        use BlendEdge::{Base, Top};
+        use BlendKind::{Chamfer, Fillet};
+        // Base fillet r 2 in 6 rows, top chamfer 1.5 in 3 rows; then the other way round.
+        let b = boss_blends((true, 2.0, 6), (false, 1.5, 3));
+        assert_eq!(kinds(&b), [(Base, Fillet), (Top, Chamfer)], "{b:?}");
+        for x in &b {
+            let want = if x.edge == Base { 2.0 } else { 1.5 };
+            assert!((x.size - want).abs() < 0.05 * want, "{x:?}");
+        }
+        let b = boss_blends((false, 2.0, 4), (true, 1.5, 6));
+        assert_eq!(kinds(&b), [(Base, Chamfer), (Top, Fillet)], "{b:?}");
+        // Two rows on an r 1 fillet, the inner row near the wall (as a 2 mm mesher puts it):
+        // its sections between rows read a chamfer, its facets lean at 37 and 82 degrees.
+        let b = boss_blends((true, 1.0, 2), (false, 1.0, 2));
+        assert_eq!(kinds(&b), [(Base, Fillet), (Top, Chamfer)], "{b:?}");
+    }
+
+    #[test]
+    fn a_blend_one_facet_row_spans_reads_by_its_edge() {
+        use BlendEdge::{Base, Top};
+        use BlendKind::{Chamfer, Fillet};
+        // One row of facets is the same bevel for a fillet and a chamfer: the concave base
+        // reads as a fillet, the convex top as a chamfer, whatever was designed.
+        for (fb, ft) in [(true, true), (false, false), (true, false), (false, true)] {
+            let b = boss_blends((fb, 1.0, 1), (ft, 1.0, 1));
+            assert_eq!(
+                kinds(&b),
+                [(Base, Fillet), (Top, Chamfer)],
+                "{fb} {ft}: {b:?}"
+            );
+        }
     }
 }
