@@ -298,6 +298,22 @@ const BEND_GAP: f64 = 0.04;
 /// is a polygon, whatever its vertices fit (see [`classify`]).
 const CORNER_SHARE: f64 = 0.85;
 
+/// The median length of the closed polygon's segments.
+fn median_segment(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    let mut lens: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+        })
+        .collect();
+    if lens.is_empty() {
+        return 0.0;
+    }
+    lens.sort_by(f64::total_cmp);
+    lens[n / 2]
+}
+
 /// The polygon without the vertices that end a segment shorter than a quarter of the median
 /// segment: on a noisy scan such a segment's direction is mostly noise, and its turn would read
 /// as a corner.
@@ -384,10 +400,17 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
     // past 10%), as the circle's are on their circle: a section's vertices lie on the surface
     // while its chords cut the round ends short, and the noisy keyways' sections (2 mm mesh, ends
     // of r 3) held 3.6% and 4.0% less area than their obrounds, their vertices 2.1% RMS off them.
+    //
+    // Where the ends are small against the mesh, a section's points on the diagonal edges lie
+    // on chords up to a chord's sagitta inside the surface (the outline's median segment is the
+    // chord): an r 2.2 end cut by 1.8 mm chords lies up to 0.2 mm, 9% of r, inside its circle,
+    // which with 0.05 mm of noise passed 10%. The sagitta is added to both bounds.
     let obround = w * l - w * w * (1.0 - PI / 4.0);
     let on_obround = || {
         let (rms, worst) = obround_deviation(&p, w, l, angle);
-        rms < 0.04 * 0.5 * w && worst < 0.1 * 0.5 * w
+        let r = 0.5 * w;
+        let sag = r - (r * r - (0.5 * median_segment(&p)).powi(2)).max(0.0).sqrt();
+        rms < 0.04 * r + 0.5 * sag && worst < 0.1 * r + sag
     };
     if n >= 8
         && convex
@@ -404,7 +427,14 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
         return out("other", area, dims);
     }
     let near = |t: f64, deg: f64| (t.to_degrees() - deg).abs() < 15.0;
-    if sharp.len() == 4 && convex && sharp.iter().all(|&t| near(t, 90.0)) && area > 0.97 * w * l {
+    // Filling its minimum rectangle: to 97% of its area, or short of it by a band along the
+    // sides no wider than 1.5% of the short side. Noise pushes a few vertices out of each side
+    // and the minimum rectangle holds them, so its shortfall is a band of the noise's width
+    // whatever the size, not a share of the area: a 4.3 x 6.7 noisy pocket (sigma 0.05 mm)
+    // filled 96.2% of its rectangle, a band of 0.051 mm (1.2% of 4.3).
+    let fills_rectangle =
+        area > 0.97 * w * l || (w * l - area) / (2.0 * (w + l)) < 0.015 * w.min(l);
+    if sharp.len() == 4 && convex && sharp.iter().all(|&t| near(t, 90.0)) && fills_rectangle {
         dims.insert("width".into(), w);
         dims.insert("length".into(), l);
         dims.insert("angle_deg".into(), angle);
@@ -634,6 +664,87 @@ mod tests {
     /// chords (36 degrees, vertices on the arc), the sides every 2 mm, every vertex 0.08 off
     /// the outline (alternating in and out). The chords and the noise leave it more than 3%
     /// short of the obround's area, but its vertices lie on the obround: a slot.
+    /// A 4.4 x 15.6 slot whose r 2.2 ends are cut by four chords each, about as long as the
+    /// mesh's edges (1.7 mm, as a 2 mm mesh's section of a small slot), sides sampled every
+    /// 1.87, vertices up to 0.1 mm off (noise of sigma 0.05). Its vertices lie 4.7% of r RMS off
+    /// its obround (the minimum rectangle holds the noise), past the 4% a finely cut end gets.
+    #[test]
+    fn a_small_slot_cut_by_coarse_chords_is_a_slot() {
+        let (r, half) = (2.2, 5.6);
+        let mut p: Vec<[f64; 2]> = Vec::new();
+        for (c, a0) in [(half, -PI / 2.0), (-half, PI / 2.0)] {
+            for k in 0..4 {
+                let a = a0 + PI * k as f64 / 4.0;
+                p.push([c + r * a.cos(), r * a.sin()]);
+            }
+            let y = if c > 0.0 { r } else { -r };
+            let mut x = c;
+            while (x - c).abs() < 2.0 * half - 1e-9 {
+                p.push([x, y]);
+                x -= 2.0 * half / 6.0 * c.signum();
+            }
+        }
+        for (i, q) in p.iter_mut().enumerate() {
+            let e = [0.1, -0.08, 0.02, -0.06, 0.05, -0.04][i % 6];
+            let d = (q[0].clamp(-half, half) - q[0], -q[1]);
+            let len = (d.0 * d.0 + d.1 * d.1).sqrt();
+            q[0] -= e * d.0 / len;
+            q[1] -= e * d.1 / len;
+        }
+        let (area, _) = area_centroid(&p);
+        let (w, l, angle) = min_rectangle(&p);
+        let obround = w * l - w * w * (1.0 - PI / 4.0);
+        assert!(area.abs() < 0.97 * obround, "{} of {obround}", area.abs());
+        let (rms, _) = obround_deviation(&p, w, l, angle);
+        assert!(rms > 0.04 * 0.5 * w, "{rms}");
+        let pr = classify(&p);
+        assert_eq!(pr.shape, "slot", "{:?}", pr.dimensions);
+        assert!(
+            (pr.dimensions["width"] - 4.4).abs() < 0.2,
+            "{:?}",
+            pr.dimensions
+        );
+        assert!(
+            (pr.dimensions["length"] - 15.6).abs() < 0.2,
+            "{:?}",
+            pr.dimensions
+        );
+    }
+
+    /// A 4.3 x 6.7 rectangle sampled every 1.7 mm, its vertices 0.05 mm off its sides (out and
+    /// in): it fills 96% of its minimum rectangle, short by a band of the noise's width.
+    #[test]
+    fn a_small_noisy_rectangle_is_a_rectangle() {
+        let corners = [[0.0, 0.0], [6.7, 0.0], [6.7, 4.3], [0.0, 4.3]];
+        let mut p = Vec::new();
+        let mut k = 0;
+        for i in 0..4 {
+            let (a, b): ([f64; 2], [f64; 2]) = (corners[i], corners[(i + 1) % 4]);
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let m = (len / 1.7).ceil() as usize;
+            let (nx, ny) = ((b[1] - a[1]) / len, -(b[0] - a[0]) / len);
+            for j in 0..m {
+                let t = j as f64 / m as f64;
+                let e = [0.05, -0.05, 0.02, -0.04, 0.05, -0.03][k % 6];
+                k += 1;
+                p.push([
+                    a[0] + t * (b[0] - a[0]) + e * nx,
+                    a[1] + t * (b[1] - a[1]) + e * ny,
+                ]);
+            }
+        }
+        let (area, _) = area_centroid(&p);
+        let (w, l, _) = min_rectangle(&p);
+        assert!(area.abs() < 0.97 * w * l, "{} of {}", area.abs(), w * l);
+        let pr = classify(&p);
+        assert_eq!(pr.shape, "rectangle", "{:?}", pr.dimensions);
+        assert!(
+            (pr.dimensions["width"] - 4.3).abs() < 0.15,
+            "{:?}",
+            pr.dimensions
+        );
+    }
+
     #[test]
     fn a_coarse_noisy_slot_is_a_slot() {
         let (r, half) = (3.0, 8.0);
