@@ -54,11 +54,19 @@ pub(super) fn feature(
     let l = &loops[li];
     let n = l.normal;
     let vertices = mesh.vertices_of(&region.triangles);
-    let off_host: Vec<f64> = vertices
-        .iter()
-        .map(|&v| host.signed_distance(mesh.positions[v as usize]))
-        .collect();
-    let mean = off_host.iter().sum::<f64>() / off_host.len() as f64;
+    // Which side of the host the feature lies on: the area-weighted mean signed distance of
+    // its triangles' centroids. Not of its vertices: a raw tessellation's through hole in a
+    // shaft has no vertex but its two rims', all on the host (mean distance 0 give or take
+    // float rounding, so either kind), while its wall triangles cut across the shaft's inside.
+    let (mut weight, mut moment) = (0.0, 0.0);
+    for &t in &region.triangles {
+        let [a, b, c] = mesh.corners(t as usize);
+        let centroid = scale(crate::geom::add(crate::geom::add(a, b), c), 1.0 / 3.0);
+        let area = mesh.face_area(t as usize);
+        weight += area;
+        moment += area * host.signed_distance(centroid);
+    }
+    let mean = if weight > 0.0 { moment / weight } else { 0.0 };
     // A feature stands off its host by more than the host's own noise: on a noisy dome, a
     // triangle or two tilted past the smooth angle leave a loop of 3 edges around a bump of
     // 0.1 mm (the planar faces rejoin such bumps, see `patches`).
