@@ -214,6 +214,7 @@ pub fn find(
             .iter()
             .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
             .collect();
+        let rim_pts = despiked(rim_pts, n);
         let d0 = rim_pts.iter().map(|&p| dot(n, p)).sum::<f64>() / rim_pts.len() as f64;
         let vertices = mesh.vertices_of(&region.triangles);
         let (kind, offsets) = side_of_host(mesh, &vertices, n, d0);
@@ -449,17 +450,29 @@ pub(super) fn wall_profile(
         return None;
     }
     let (width, length) = (2.0 * radius, d + 2.0 * radius);
+    // The walls measure the outline the rim or section drew, or they are something else:
+    // two corners of a rounded rectangle whose other two did not fit (a noisy 27 x 55 pocket
+    // with r 3.4 corners read as a 6.7 x 27 slot, 170 mm^2 for its 1460).
+    let area = width * length - width * width * (1.0 - std::f64::consts::PI / 4.0);
+    if (area - profile.area).abs() > SLOT_AREA_AGREEMENT * profile.area {
+        return None;
+    }
     let angle = sep[1].atan2(sep[0]).to_degrees().rem_euclid(180.0);
     dimensions.insert("width".to_string(), width);
     dimensions.insert("length".to_string(), length);
     dimensions.insert("angle_deg".to_string(), angle);
     Some(Profile {
         shape: "slot",
-        area: width * length - width * width * (1.0 - std::f64::consts::PI / 4.0),
+        area,
         dimensions,
         centroid: [0.5 * (a2[0] + b2[0]), 0.5 * (a2[1] + b2[1])],
     })
 }
+
+/// How far, as a fraction of the outline's area, a slot read from the walls (see
+/// [`wall_profile`]) may hold more or less area than that outline: 15%. The noisy keyways'
+/// sections held 4% less than their obrounds.
+const SLOT_AREA_AGREEMENT: f64 = 0.15;
 
 /// The draft a feature reports from its walls: the measured one when above [`DRAFT_DEG`] and
 /// what the sections resolve, else 0 (straight walls).
@@ -479,6 +492,38 @@ pub(super) fn reported_draft(w: &section::Walls) -> f64 {
 pub const DRAFT_DEG: f64 = 1.0;
 
 /// `points` in the plane normal to `n`, in its canonical basis.
+/// A rim loop without the vertices where it turns back on itself (by more than
+/// [`SPIKE_DEG`]), removed until none is left. On a noisy mesh a boundary can run forward
+/// and back between two rows of vertices (seen on a 27 x 55 pocket's side: 24.7, 27.1, 25.6,
+/// 27.5 along it); the turns of such a back-step read as corners, and the rectangle as a
+/// 6-gon. An outline of a machined part never doubles back, so nothing
+/// else is removed.
+pub(super) fn despiked(mut points: Vec<[f64; 3]>, n: [f64; 3]) -> Vec<[f64; 3]> {
+    let limit = SPIKE_DEG.to_radians();
+    loop {
+        let m = points.len();
+        if m < 4 {
+            return points;
+        }
+        let p = plane_points(&points, n);
+        let spike = (0..m).find(|&i| {
+            let (a, b, c) = (p[(i + m - 1) % m], p[i], p[(i + 1) % m]);
+            let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+            let (vx, vy) = (c[0] - b[0], c[1] - b[1]);
+            (ux * vy - uy * vx).atan2(ux * vx + uy * vy).abs() > limit
+        });
+        match spike {
+            Some(i) => {
+                points.remove(i);
+            }
+            None => return points,
+        }
+    }
+}
+
+/// The turn, in degrees, past which a rim loop is turning back on itself (see [`despiked`]).
+const SPIKE_DEG: f64 = 150.0;
+
 pub(super) fn plane_points(points: &[[f64; 3]], n: [f64; 3]) -> Vec<[f64; 2]> {
     let (u, v) = plane_basis(n);
     points.iter().map(|&p| [dot(p, u), dot(p, v)]).collect()
@@ -737,5 +782,33 @@ mod tests {
             let m = [-n[0], -n[1], -n[2]];
             assert_ne!(canonical(n), canonical(m), "{n:?}");
         }
+    }
+
+    #[test]
+    fn a_rim_that_runs_back_loses_the_back_steps_only() {
+        let n = [0.0, 0.0, 1.0];
+        // A 10 x 4 rectangle's loop, every 1 along its sides, with one vertex of its long
+        // side run back (6.0 then 5.2 then 7.0) and one a little off the side (not back).
+        let mut p = Vec::new();
+        for x in 0..10 {
+            p.push([x as f64, 0.0, 0.0]);
+        }
+        for y in 0..4 {
+            p.push([10.0, y as f64, 0.0]);
+        }
+        for x in (1..=10).rev() {
+            p.push([x as f64, 4.0, 0.0]);
+        }
+        for y in (1..=4).rev() {
+            p.push([0.0, y as f64, 0.0]);
+        }
+        p[3][1] = 0.1;
+        p.insert(7, [5.2, 0.05, 0.0]);
+        let out = despiked(p.clone(), n);
+        assert_eq!(out.len(), p.len() - 1);
+        assert!(!out.contains(&[5.2, 0.05, 0.0]) || !out.contains(&[6.0, 0.0, 0.0]));
+        assert!(out.contains(&[3.0, 0.1, 0.0]));
+        let again = despiked(out.clone(), n);
+        assert_eq!(again, out);
     }
 }
