@@ -96,6 +96,18 @@ pub(super) fn feature(
     if through_host.is_some() && !canonical(n) {
         return None;
     }
+    // And off it: a blind feature has vertices (its floor, its tip) that far from the host
+    // surface itself. The extent alone also counts the host's own curvature under the rim: a
+    // noise bump of 7 vertices on an r 4.1 boss's wall spanned 0.39 mm along its normal but
+    // stood 0.15 mm off the wall (3 sigma of the noise). A through hole's walls may have no
+    // vertex off the host (a raw tessellation's), and it has its partner rim instead.
+    let stand_off = vertices
+        .iter()
+        .map(|&v| host.signed_distance(mesh.positions[v as usize]).abs())
+        .fold(0.0, f64::max);
+    if through_host.is_none() && stand_off <= MIN_REACH_OF_NOISE * host_rms {
+        return None;
+    }
     let direction = axis(mesh, patches, &region.triangles, n);
     let along = |v: &u32| dot(direction, mesh.positions[*v as usize]);
     let lo = vertices.iter().map(along).fold(f64::INFINITY, f64::min);
