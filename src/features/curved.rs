@@ -149,6 +149,7 @@ pub(super) fn feature(
             .filter(|&c| !loops.iter().any(|l| l.patch == c))
             .map(|c| cap_measures(mesh, &patches.patches[c as usize].triangles, direction)),
         through: through_host.is_some(),
+        noise: patches.noise,
     };
     let walls = section::walls(mesh, &shape);
     let (profile, outline) = match &walls {

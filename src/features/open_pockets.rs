@@ -113,6 +113,7 @@ pub fn find(
                 rim: (0.0, 0.0),
                 cap: None,
                 through: false,
+                noise: patches.noise,
             };
             f.draft_deg = section::walls(mesh, &shape).as_ref().map(reported_draft);
             if let Some(b) = f.blends.as_mut() {

@@ -41,6 +41,9 @@ pub struct Patches {
     pub normals: Vec<[f64; 3]>,
     /// Triangle connectivity.
     pub halfedges: Halfedges,
+    /// The vertex noise, mesh units: the RMS distance of the largest planar face from its
+    /// plane ([`super::surfaces::mesh_noise`]; 0 on a CAD tessellation).
+    pub noise: f64,
 }
 
 impl Patches {
@@ -217,6 +220,7 @@ impl Patches {
             patches,
             normals,
             halfedges,
+            noise,
         }
     }
 

@@ -261,6 +261,7 @@ pub fn find(
                 .filter(|&c| !loops.iter().any(|l| l.patch == c))
                 .map(|c| cap_measures(mesh, &patches.patches[c as usize].triangles, n)),
             through: through_host.is_some(),
+            noise: patches.noise,
         };
         let walls = section::walls(mesh, &shape);
         let mut outline = rim_pts;
@@ -491,7 +492,6 @@ pub(super) fn reported_draft(w: &section::Walls) -> f64 {
 /// 2 to 10 degrees within 0.4; cast and moulded parts are drafted 1 degree and more.
 pub const DRAFT_DEG: f64 = 1.0;
 
-/// `points` in the plane normal to `n`, in its canonical basis.
 /// A rim loop without the vertices where it turns back on itself (by more than
 /// [`SPIKE_DEG`]), removed until none is left. On a noisy mesh a boundary can run forward
 /// and back between two rows of vertices (seen on a 27 x 55 pocket's side: 24.7, 27.1, 25.6,
@@ -524,6 +524,7 @@ pub(super) fn despiked(mut points: Vec<[f64; 3]>, n: [f64; 3]) -> Vec<[f64; 3]> 
 /// The turn, in degrees, past which a rim loop is turning back on itself (see [`despiked`]).
 const SPIKE_DEG: f64 = 150.0;
 
+/// `points` in the plane normal to `n`, in its canonical basis.
 pub(super) fn plane_points(points: &[[f64; 3]], n: [f64; 3]) -> Vec<[f64; 2]> {
     let (u, v) = plane_basis(n);
     points.iter().map(|&p| [dot(p, u), dot(p, v)]).collect()

@@ -215,6 +215,8 @@ pub struct FeatureShape<'a> {
     pub cap: Option<(f64, f64)>,
     /// Whether the feature is a through hole (no floor).
     pub through: bool,
+    /// The mesh's vertex noise, mesh units (see [`super::patches::Patches::noise`]).
+    pub noise: f64,
 }
 
 /// Reads draft and blends from the sections of a feature. `None` when the mid-height section
@@ -258,7 +260,13 @@ pub fn walls(mesh: &Mesh, f: &FeatureShape) -> Option<Walls> {
     let slope = -b;
     let wall_at = |x: f64| ym + b * (x - xm);
     let draft_deg = slope.atan().to_degrees();
-    let resolution_deg = (3.0 * slope_error).atan().to_degrees();
+    // Nor a taper that moves the wall, over the whole height, by less than twice the vertex
+    // noise: on a short wall few rows of vertices cross the sampled heights, the sections
+    // between them follow the noise of those rows, and the fit's scatter does not show it
+    // (an r 10 boss 3.5 high on a noisy 2 mm mesh read -1.2 degrees; scans' 4 to 6 mm
+    // walls -1.1 to -2.2).
+    let noise_slope = 2.0 * f.noise / h;
+    let resolution_deg = (3.0 * slope_error).max(noise_slope).atan().to_degrees();
     // A blend smaller than 1.5% of the section's size is below what the mesh resolves.
     let least = 0.015 * am.sqrt();
     // The feature's vertices by height above the host (into the feature, mesh units).
@@ -550,6 +558,7 @@ mod tests {
             rim: polygon(profile[0].0),
             cap: Some(polygon(profile.last().unwrap().0)),
             through: false,
+            noise: 0.0,
         };
         walls(&mesh, &shape).expect("sections").blends
     }
