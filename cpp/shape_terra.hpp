@@ -179,10 +179,15 @@ struct feature {
     std::vector<std::uint32_t> vertices;
     /// The host's shape ("plane", "cylinder", ...; empty when the method reports none).
     std::string host_shape;
-    /// The host's axis (a cylinder's), when it has one.
+    /// The host's axis (a cylinder's; a cone's, from its apex into it), when it has one.
     std::optional<std::array<double, 3>> host_axis;
-    /// The host's radius (a cylinder's or sphere's), when it has one.
+    /// The host's radius (a cylinder's or sphere's; a cone's at the base point), when it has
+    /// one.
     std::optional<double> host_radius;
+    /// A cone host's apex.
+    std::optional<std::array<double, 3>> host_apex;
+    /// A cone host's half-angle, degrees.
+    std::optional<double> host_half_angle_deg;
     /// The id of the feature this one lies in or on, or -1.
     std::int64_t parent = -1;
     /// Wall taper in degrees, when the report gives it.
@@ -233,6 +238,14 @@ public:
             detail::check(st_report_feature_host_radius(r, i, &radius, &has));
             if (has) {
                 f.host_radius = radius;
+            }
+            detail::check(st_report_feature_host_apex(r, i, axis.data(), &has));
+            if (has) {
+                f.host_apex = axis;
+            }
+            detail::check(st_report_feature_host_half_angle(r, i, &radius, &has));
+            if (has) {
+                f.host_half_angle_deg = radius;
             }
         }
         detail::check(st_report_feature_parent(r, i, &f.parent));

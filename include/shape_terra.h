@@ -866,8 +866,9 @@ const char *st_report_warning(const st_report *report, size_t k);
 const char *st_report_feature_host_shape(const st_report *report, size_t i);
 
 /**
- * The axis (unit) of feature `i`'s host, when its shape has one (a cylinder): written to
- * `axis[0..3]` with `*known` true; otherwise `*known` false and `axis` zeroed.
+ * The axis (unit) of feature `i`'s host, when its shape has one (a cylinder; a cone, from
+ * its apex into it): written to `axis[0..3]` with `*known` true; otherwise `*known` false
+ * and `axis` zeroed.
  *
  * # Safety
  * `report` is NULL or a live report; `axis` is NULL or writable for 3 doubles; `known` is
@@ -876,8 +877,9 @@ const char *st_report_feature_host_shape(const st_report *report, size_t i);
 st_status st_report_feature_host_axis(const st_report *report, size_t i, double *axis, bool *known);
 
 /**
- * The radius of feature `i`'s host (a cylinder or sphere), in mesh units, with `*known`
- * true; `*known` false and `*radius` 0 for a plane or when the report gives no host.
+ * The radius of feature `i`'s host (a cylinder or sphere; a cone's at the feature's base
+ * point), in mesh units, with `*known` true; `*known` false and `*radius` 0 for a plane or
+ * when the report gives no host.
  *
  * # Safety
  * `report` is NULL or a live report; `radius` and `known` are NULL or writable.
@@ -886,6 +888,28 @@ st_status st_report_feature_host_radius(const st_report *report,
                                         size_t i,
                                         double *radius,
                                         bool *known);
+
+/**
+ * The apex of feature `i`'s host when it is a cone: written to `apex[0..3]` with `*known`
+ * true; otherwise `*known` false and `apex` zeroed.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `apex` is NULL or writable for 3 doubles; `known` is
+ * NULL or writable.
+ */
+st_status st_report_feature_host_apex(const st_report *report, size_t i, double *apex, bool *known);
+
+/**
+ * The half-angle of feature `i`'s host when it is a cone (between its axis and its surface),
+ * in degrees, with `*known` true; otherwise `*known` false and `*degrees` 0.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `degrees` and `known` are NULL or writable.
+ */
+st_status st_report_feature_host_half_angle(const st_report *report,
+                                            size_t i,
+                                            double *degrees,
+                                            bool *known);
 
 /**
  * The id of the feature that feature `i` lies in or on (a counterbore for the hole in its

@@ -459,8 +459,7 @@ fn open_report_feature(work: &Mesh, f: ambiguity::OpenFeature, to_input: &[u32])
         confidence: (f.contrast / (2.0 * ambiguity::MIN_HEAT_CONTRAST)).clamp(0.0, 1.0),
         host: Some(crate::report::Host {
             shape: "plane".into(),
-            axis: None,
-            radius: None,
+            ..Default::default()
         }),
         draft_deg: None,
         blends: None,
@@ -494,18 +493,44 @@ fn to_report_feature(
         // The rim's agreement with the kind, weighed down by a quarter when the heat
         // islands do not cover the feature.
         confidence: f.rim_agreement * heat_support.map_or(1.0, |s| 0.75 + 0.25 * s),
-        host: Some(crate::report::Host {
-            shape: f.host.name().into(),
-            axis: match f.host {
-                crate::features::surfaces::Surface::Cylinder { axis, .. } => Some(axis),
-                _ => None,
-            },
-            radius: f.host.radius(),
-        }),
+        host: Some(report_host(&f.host, f.base_point)),
         draft_deg: f.draft_deg,
         blends: f.blends,
         // An index into the rim features for now; `sort_features` makes it an id.
         parent: f.parent,
+    }
+}
+
+/// A feature's host surface as the report gives it: its shape, and its axis and radius where
+/// it has them; a cone's radius is the one at the feature's `base_point` (its mean radius over
+/// the fitted face is a property of the face, not of the feature), with its apex and
+/// half-angle.
+fn report_host(
+    host: &crate::features::surfaces::Surface,
+    base_point: [f64; 3],
+) -> crate::report::Host {
+    use crate::features::surfaces::Surface;
+    let (axis, radius, apex, half_angle_deg) = match *host {
+        Surface::Cylinder { axis, radius, .. } => (Some(axis), Some(radius), None, None),
+        Surface::Cone {
+            apex,
+            axis,
+            half_angle,
+            ..
+        } => (
+            Some(axis),
+            host.radius_at(base_point),
+            Some(apex),
+            Some(half_angle.to_degrees()),
+        ),
+        _ => (None, host.radius(), None, None),
+    };
+    crate::report::Host {
+        shape: host.name().into(),
+        axis,
+        radius,
+        apex,
+        half_angle_deg,
     }
 }
 

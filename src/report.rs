@@ -103,16 +103,24 @@ pub struct Feature {
 }
 
 /// The surface a feature stands on or is cut into.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Host {
     /// `"plane"`, `"cylinder"`, `"cone"`, `"sphere"`, `"torus"` or `"other"`.
     pub shape: String,
     /// The host's axis (unit), where its shape has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub axis: Option<[f64; 3]>,
-    /// The host's radius, in mesh units, where its shape has one.
+    /// The host's radius, in mesh units, where its shape has one (a cone's where the
+    /// feature's axis meets it: at `base_point`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
+    /// A cone's apex (its `axis` then points from the apex into the cone: the radius grows
+    /// along it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub apex: Option<[f64; 3]>,
+    /// A cone's half-angle, between its axis and its surface, in degrees.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_angle_deg: Option<f64>,
 }
 
 /// Which edge of a feature a blend rounds or bevels.

@@ -347,6 +347,9 @@ fn compare_with_cgal(name: &str, m: &Mesh, params: &bridge::CgalRegionParams) ->
             Surface::Plane { .. } => 0u8,
             Surface::Cylinder { .. } => 1,
             Surface::Sphere { .. } => 2,
+            // The bridge's region growing fits planes, cylinders and spheres: our cone faces
+            // (the cone parts' hosts) have no CGAL counterpart to compare with.
+            Surface::Cone { .. } => continue,
         };
         a.ours[kind as usize] += 1;
         let best = regions
@@ -386,6 +389,7 @@ fn compare_with_cgal(name: &str, m: &Mesh, params: &bridge::CgalRegionParams) ->
                     fm.angle_deg = 0.0;
                     fm.cgal_radius = q[3];
                 }
+                Surface::Cone { .. } => unreachable!("cone faces are skipped above"),
             }
         }
         a.matches.push(fm);

@@ -171,6 +171,9 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
     let files = small_fixtures();
     assert!(!files.is_empty(), "fixtures/ holds no mesh");
     let mut features_seen = 0;
+    // Features on a cone host (the curved family's cone parts), whose apex and half-angle the
+    // accessors give.
+    let mut cones = 0;
     for path in files
         .iter()
         .filter(|p| p.to_string_lossy().contains(".raw."))
@@ -273,6 +276,24 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                 let want = f.host.as_ref().and_then(|h| h.radius);
                 assert_eq!(known, want.is_some());
                 assert!(same_f64(x, want.unwrap_or(0.0)), "{x} vs {want:?}");
+                assert_eq!(
+                    st_report_feature_host_apex(r, i, axis.as_mut_ptr(), &mut known),
+                    st_status::ST_OK
+                );
+                let want = f.host.as_ref().and_then(|h| h.apex);
+                assert_eq!(known, want.is_some());
+                assert!(
+                    same3(axis, want.unwrap_or([0.0; 3])),
+                    "{axis:?} vs {want:?}"
+                );
+                assert_eq!(
+                    st_report_feature_host_half_angle(r, i, &mut x, &mut known),
+                    st_status::ST_OK
+                );
+                let want = f.host.as_ref().and_then(|h| h.half_angle_deg);
+                assert_eq!(known, want.is_some());
+                assert!(same_f64(x, want.unwrap_or(0.0)), "{x} vs {want:?}");
+                cones += usize::from(want.is_some());
                 let mut parent = i64::MIN;
                 assert_eq!(
                     st_report_feature_parent(r, i, &mut parent),
@@ -342,6 +363,10 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
     assert!(
         features_seen > 0,
         "no fixture gave a feature: the accessors were never exercised"
+    );
+    assert!(
+        cones >= 3,
+        "{cones} features on cones: the cone accessors were hardly exercised"
     );
 }
 

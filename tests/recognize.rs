@@ -563,6 +563,85 @@ fn features_on_shafts_and_domes_are_recognized_with_their_own_axes() {
     assert_eq!(n, 18);
 }
 
+/// Features on a cone (the curved family's frustum, r 20 to 10 over 40 mm along unit(1, 0.35,
+/// 0.2), half-angle 14.04 degrees), their axes normal to its surface: a blind hole, a boss and a
+/// through hole, whose two ends face 28 degrees off opposite. On the 2 mm meshes and the raw
+/// tessellations each is found as the shaft's are (direction within 0.5 degrees, height within
+/// 1%, vertices), with its host the cone: axis from the apex into it within 0.5 degrees of
+/// minus the frustum's, half-angle within 0.05 degrees, apex within 0.5 mm, and the radius at
+/// the base point the truth's within 1%. On the noisy meshes (0.05 mm on each coordinate) the
+/// direction holds to 0.5 degrees and the height, the extent of noisy vertices, to 4 sigma
+/// (0.2 mm: 2.9% of the hole's 7).
+#[test]
+fn features_on_a_cone_are_recognized_normal_to_its_surface() {
+    let dir = fixtures().join("curved");
+    let axis = {
+        let a = [1.0, 0.35, 0.2f64];
+        let l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        a.map(|x| -x / l)
+    };
+    let vec3 = |v: &serde_json::Value| -> [f64; 3] {
+        let a = v.as_array().unwrap();
+        [0, 1, 2].map(|k| a[k].as_f64().unwrap())
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| a[k] * b[k]).sum::<f64>();
+    let mut n = 0;
+    for part in ["cone_hole", "cone_boss", "cone_through_hole"] {
+        for variant in ["uniform2", "raw", "noisy"] {
+            let name = format!("{part}.{variant}");
+            let m = read_mesh(&dir.join(format!("{name}.ply"))).unwrap();
+            let t = truth(&dir.join(format!("{name}.truth.json")));
+            let r = recognize(&m, &geometric(), &mut Silent).unwrap();
+            let tf = &t["features"][0];
+            if variant == "noisy" {
+                assert_eq!(r.features.len(), 1, "{name}");
+                let (f, j) = best_match(&r, &true_vertices(tf));
+                assert!(j >= MIN_IOU, "{name}: IoU {j}");
+                assert_eq!(f.kind.as_str(), tf["kind"].as_str().unwrap(), "{name}");
+                assert_eq!(f.through, tf["through"].as_bool().unwrap(), "{name}");
+                let c = dot(f.direction, vec3(&tf["direction"])).abs().min(1.0);
+                assert!(
+                    c.acos().to_degrees() < DIRECTION_DEG,
+                    "{name}: {:?}",
+                    f.direction
+                );
+                let h = tf["height"].as_f64().unwrap();
+                assert!(
+                    (f.height - h).abs() < 0.2,
+                    "{name}: height {} vs {h}",
+                    f.height
+                );
+            } else {
+                n += assert_matches(&r, &t, &name);
+            }
+            let th = &tf["host"];
+            for f in &r.features {
+                let host = f.host.as_ref().expect("a host");
+                assert_eq!(host.shape, "cone", "{name}");
+                let a = host.axis.unwrap();
+                assert!(
+                    dot(a, axis) > 0.5f64.to_radians().cos(),
+                    "{name}: axis {a:?}"
+                );
+                let alpha = host.half_angle_deg.unwrap();
+                let want = th["half_angle_deg"].as_f64().unwrap();
+                assert!((alpha - want).abs() < 0.05, "{name}: half-angle {alpha}");
+                let apex = host.apex.unwrap();
+                let d = [0, 1, 2].map(|k| apex[k] - vec3(&th["apex"])[k]);
+                assert!(dot(d, d).sqrt() < 0.5, "{name}: apex {apex:?}");
+                let radius = host.radius.unwrap();
+                let want = th["radius"].as_f64().unwrap();
+                assert!(
+                    (radius - want).abs() < 0.01 * want,
+                    "{name}: radius {radius}"
+                );
+            }
+        }
+    }
+    // Profiles: circles, on every 2 mm and raw mesh.
+    assert_eq!(n, 6);
+}
+
 /// With `heat_stages` auto (the default), a part whose faces explain every triangle gets no
 /// heat stages, says so, and has the features and measures of a run with them (`always`); a
 /// 2 mm part and a scan (whose rounded edges no primitive fits, in strips too narrow to hold a

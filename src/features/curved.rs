@@ -1,5 +1,5 @@
-//! Features on curved hosts: holes, keyways and bosses on a shaft's cylinder or a dome's
-//! sphere ([`super::surfaces`] fits the host).
+//! Features on curved hosts: holes, keyways and bosses on a shaft's cylinder, a cone or a
+//! dome's sphere ([`super::surfaces`] fits the host).
 //!
 //! On a planar host the feature's direction is the host's normal and its height the distance
 //! from the host plane to its cap. On a curved host neither holds: the host's normal turns
@@ -12,14 +12,18 @@
 //!   floor to the rim's highest point for a pocket, from the base's lowest point to the tip for
 //!   a protrusion);
 //! - cross-section: the section at mid-height, normal to the direction;
-//! - kind: the side of the host surface its vertices lie on (signed distance, not a tangent
-//!   plane, so a long keyway on a thin shaft is still below its host).
+//! - kind: the side of the host surface its surface lies on (the signed distance of its
+//!   triangles' centroids, not a tangent plane, so a long keyway on a thin shaft is still below
+//!   its host);
+//! - through: a pocket whose region reaches another rim on a host facing the other way
+//!   ([`THROUGH_COS`]); found from both ends, it is kept from the end where its axis is
+//!   canonical (the axis, unlike the two ends' host normals, is one line).
 
 use super::patches::{Patches, endpoints};
 use super::profile::{self, area_centroid};
 use super::rims::{
     Loop, Region, RimFeature, canonical, cap_height, lift, perimeter, plane_points, reported_draft,
-    rim_agreement, through_partner,
+    rim_agreement,
 };
 use super::section::{self, FeatureShape, cap_measures};
 use super::surfaces::{Surface, extrusion_axis};
@@ -40,6 +44,13 @@ const MIN_REACH_OF_NOISE: f64 = 6.0;
 /// direction.
 const CAP_DEG: f64 = 10.0;
 
+/// A pocket is through when another rim its region reaches lies on a host whose normal there
+/// is within 60 degrees of opposite to this rim's (cosine -0.5). Through a cylinder or a
+/// sphere a straight hole's two ends face opposite ways; through a cone of half-angle alpha
+/// the far normal is turned by 2 alpha from opposite (28 degrees on the fixtures' frustum,
+/// past the planar hosts' 14-degree rule), so cones up to 30 degrees are covered.
+const THROUGH_COS: f64 = -0.5;
+
 /// The feature beyond loop `li` on the curved `host`; `None` when it cannot be measured (no
 /// mid-height section and no usable rim) or when it is the far end of a through hole whose
 /// other end is kept.
@@ -54,11 +65,19 @@ pub(super) fn feature(
     let l = &loops[li];
     let n = l.normal;
     let vertices = mesh.vertices_of(&region.triangles);
-    let off_host: Vec<f64> = vertices
-        .iter()
-        .map(|&v| host.signed_distance(mesh.positions[v as usize]))
-        .collect();
-    let mean = off_host.iter().sum::<f64>() / off_host.len() as f64;
+    // The side of the host the feature's surface lies on: the area-weighted signed distance
+    // of its triangles' centroids. Not its vertices': the walls of a through hole in a raw
+    // tessellation have none but its two rims', all on the host, and their mean sign is the
+    // fit's error (a cone's through hole read as a boss), while the walls' centroids lie
+    // inside the material.
+    let (mut moment, mut area) = (0.0, 0.0);
+    for &f in &region.triangles {
+        let [a, b, c] = mesh.corners(f as usize);
+        let w = mesh.face_area(f as usize);
+        moment += w * host.signed_distance(crate::geom::mean(&[a, b, c]));
+        area += w;
+    }
+    let mean = if area > 0.0 { moment / area } else { 0.0 };
     // A feature stands off its host by more than the host's own noise: on a noisy dome, a
     // triangle or two tilted past the smooth angle leave a loop of 3 edges around a bump of
     // 0.1 mm (the planar faces rejoin such bumps, see `patches`).
@@ -82,13 +101,17 @@ pub(super) fn feature(
         FeatureKind::Pocket
     };
     let through_host = match kind {
-        FeatureKind::Pocket => through_partner(loops, &region.touched, n),
+        FeatureKind::Pocket => region
+            .touched
+            .iter()
+            .copied()
+            .find(|&o| dot(loops[o].normal, n) < THROUGH_COS),
         _ => None,
     };
-    if through_host.is_some() && !canonical(n) {
+    let direction = axis(mesh, patches, &region.triangles, n);
+    if through_host.is_some() && !canonical(direction) {
         return None;
     }
-    let direction = axis(mesh, patches, &region.triangles, n);
     let along = |v: &u32| dot(direction, mesh.positions[*v as usize]);
     let lo = vertices.iter().map(along).fold(f64::INFINITY, f64::min);
     let hi = vertices.iter().map(along).fold(f64::NEG_INFINITY, f64::max);

@@ -129,7 +129,9 @@ pub fn inner_loops(mesh: &Mesh, patches: &Patches) -> Vec<Loop> {
                 .map(|&h| mesh.positions[endpoints(mesh, h).0 as usize])
                 .collect();
             let c = crate::geom::mean(&pts3);
-            if let Some(r) = surface.radius() {
+            // (A cone's radius where the loop lies: the narrow end of a frustum is half its wide
+            // end's.)
+            if let Some(r) = surface.radius_at(c) {
                 if surface.radial_distance(c) < MIN_RIM_RADIAL_FRACTION * r {
                     continue;
                 }

@@ -8,12 +8,24 @@
 //!   eigenvector of their area-weighted scatter: a cylinder's normals are all orthogonal to its
 //!   axis), then a circle fitted (Kasa's algebraic fit) to the vertices projected on the plane
 //!   normal to it;
-//! - sphere: the algebraic fit `|p|^2 + D.p + F = 0` to the vertices.
+//! - sphere: the algebraic fit `|p|^2 + D.p + F = 0` to the vertices;
+//! - cone ([`fit_cone`]): a cone's normals all make the angle `pi/2 - alpha` with its axis
+//!   (`n.a = -sin alpha`), so their tips lie on one circle of the unit sphere, in a plane
+//!   normal to the axis: the axis is the least eigenvector of the normals' scatter *about
+//!   their mean* (the cylinder's uncentred scatter would put it off the axis by the normals'
+//!   common tilt). In the frame of that axis (`x, y` across it, `h` along it) every section is a
+//!   circle whose radius is linear in `h`: `(x - x0)^2 + (y - y0)^2 = (r0 + k h)^2`, which
+//!   expanded is linear in five unknowns, `x^2 + y^2 + D x + E y + F + G h + H h^2 = 0` (Kasa's
+//!   fit with a height term); its `D, E` give the axis through `(x0, y0)`, and a straight line
+//!   `rho = r0 + k h` fitted to the vertices' distances from that axis gives the half-angle
+//!   `atan |k|` and the apex at `h = -r0 / k`: two linear least squares.
 //!
 //! A fit is accepted when the vertices' RMS distance to the surface is under
 //! [`MAX_RMS_FRACTION`] of the radius and the face normals agree with the surface's within
-//! [`MAX_NORMAL_DEG`] on average; a face that fits neither (a fillet strip, a torus) has no
-//! primitive here and hosts no feature.
+//! [`MAX_NORMAL_DEG`] on average; a face that fits none (a fillet strip, a torus) has no
+//! primitive here and hosts no feature. A cone, having a parameter more than a cylinder, is
+//! taken only where a cylinder or sphere does not explain the face about as well
+//! ([`MAX_RMS_OF_SIMPLER`], [`fit_curved_with`]).
 
 use crate::geom::{add, dot, norm, normalize, scale, sub};
 use crate::mesh::Mesh;
@@ -50,6 +62,21 @@ pub enum Surface {
         /// +1 when the face's normals point away from the axis (a shaft), -1 toward it (a bore).
         outward: f64,
     },
+    /// A circular cone (one nappe).
+    Cone {
+        /// The apex.
+        apex: [f64; 3],
+        /// Unit axis from the apex into the cone: the radius grows along it.
+        axis: [f64; 3],
+        /// Angle between the axis and the surface, radians, in (0, pi/2).
+        half_angle: f64,
+        /// The cone's radius at the fitted face's mean height (its mean radius), mesh units:
+        /// the scale of the fit's tolerances, as a cylinder's radius is.
+        radius: f64,
+        /// +1 when the face's normals point away from the axis (a frustum's outside), -1
+        /// toward it (a conical bore, a countersink).
+        outward: f64,
+    },
     /// A sphere.
     Sphere {
         /// Centre.
@@ -67,8 +94,17 @@ impl Surface {
         match self {
             Surface::Plane { .. } => "plane",
             Surface::Cylinder { .. } => "cylinder",
+            Surface::Cone { .. } => "cone",
             Surface::Sphere { .. } => "sphere",
         }
+    }
+
+    /// For a cone, the height of `p` along the axis from the apex and the vector from the axis
+    /// to `p`, normal to it.
+    fn cone_coordinates(apex: [f64; 3], axis: [f64; 3], p: [f64; 3]) -> (f64, [f64; 3]) {
+        let w = sub(p, apex);
+        let h = dot(w, axis);
+        (h, sub(w, scale(axis, h)))
     }
 
     /// The unit normal of the surface at (or nearest to) `p`, out of the material; `None` on
@@ -86,6 +122,21 @@ impl Surface {
                 let r = sub(d, scale(axis, dot(d, axis)));
                 let l = norm(r);
                 (l > 0.0).then(|| scale(r, outward / l))
+            }
+            Surface::Cone {
+                apex,
+                axis,
+                half_angle,
+                outward,
+                ..
+            } => {
+                // cos(alpha) radially out, sin(alpha) back toward the apex.
+                let (_, r) = Self::cone_coordinates(apex, axis, p);
+                let l = norm(r);
+                (l > 0.0).then(|| {
+                    let (s, c) = half_angle.sin_cos();
+                    scale(sub(scale(r, c / l), scale(axis, s)), outward)
+                })
             }
             Surface::Sphere {
                 center, outward, ..
@@ -111,6 +162,26 @@ impl Surface {
                 let d = sub(p, point);
                 outward * (norm(sub(d, scale(axis, dot(d, axis)))) - radius)
             }
+            Surface::Cone {
+                apex,
+                axis,
+                half_angle,
+                outward,
+                ..
+            } => {
+                // In the meridian plane of p the nappe is the ray from the apex at angle alpha
+                // to the axis: p's distance to its line is rho cos(alpha) - h sin(alpha), where
+                // p's foot on that line lies beyond the apex; behind it the apex is nearest.
+                let (h, r) = Self::cone_coordinates(apex, axis, p);
+                let rho = norm(r);
+                let (s, c) = half_angle.sin_cos();
+                let across = rho * c - h * s;
+                if h * c + rho * s >= 0.0 {
+                    outward * across
+                } else {
+                    outward * norm(sub(p, apex))
+                }
+            }
             Surface::Sphere {
                 center,
                 radius,
@@ -128,7 +199,22 @@ impl Surface {
                 let d = sub(p, point);
                 norm(sub(d, scale(axis, dot(d, axis))))
             }
+            Surface::Cone { apex, axis, .. } => norm(Self::cone_coordinates(apex, axis, p).1),
             Surface::Sphere { center, .. } => norm(sub(p, center)),
+        }
+    }
+
+    /// The surface's radius where `p` lies: a cone's at `p`'s height along its axis (0 behind
+    /// the apex), a cylinder's or sphere's radius; `None` for a plane.
+    pub fn radius_at(&self, p: [f64; 3]) -> Option<f64> {
+        match *self {
+            Surface::Cone {
+                apex,
+                axis,
+                half_angle,
+                ..
+            } => Some(Self::cone_coordinates(apex, axis, p).0.max(0.0) * half_angle.tan()),
+            _ => self.radius(),
         }
     }
 
@@ -136,7 +222,9 @@ impl Surface {
     pub fn radius(&self) -> Option<f64> {
         match *self {
             Surface::Plane { .. } => None,
-            Surface::Cylinder { radius, .. } | Surface::Sphere { radius, .. } => Some(radius),
+            Surface::Cylinder { radius, .. }
+            | Surface::Cone { radius, .. }
+            | Surface::Sphere { radius, .. } => Some(radius),
         }
     }
 
@@ -170,15 +258,42 @@ impl Surface {
                 let w = sub(o, center);
                 (dot(d, d), 2.0 * dot(w, d), dot(w, w) - radius * radius)
             }
+            Surface::Cone {
+                apex,
+                axis,
+                half_angle,
+                ..
+            } => {
+                // Both nappes: (w.a)^2 = cos^2(alpha) |w|^2, w from the apex; the mirror nappe's
+                // roots are dropped below.
+                let c2 = half_angle.cos().powi(2);
+                let w = sub(o, apex);
+                let (wa, da) = (dot(w, axis), dot(d, axis));
+                (
+                    da * da - c2 * dot(d, d),
+                    2.0 * (wa * da - c2 * dot(w, d)),
+                    wa * wa - c2 * dot(w, w),
+                )
+            }
         };
-        let disc = b * b - 4.0 * a * c;
-        if a <= 0.0 || disc < 0.0 {
-            return None;
-        }
-        let q = disc.sqrt();
-        [(-b - q) / (2.0 * a), (-b + q) / (2.0 * a)]
+        let roots: Vec<f64> = if a.abs() <= 1e-12 * (b.abs() + c.abs()) {
+            // A line parallel to a cone's generator meets it once.
+            if b == 0.0 { vec![] } else { vec![-c / b] }
+        } else {
+            let disc = b * b - 4.0 * a * c;
+            if disc < 0.0 {
+                return None;
+            }
+            let q = disc.sqrt();
+            vec![(-b - q) / (2.0 * a), (-b + q) / (2.0 * a)]
+        };
+        roots
             .into_iter()
             .map(|s| add(o, scale(d, s)))
+            .filter(|&p| match *self {
+                Surface::Cone { apex, axis, .. } => dot(sub(p, apex), axis) >= 0.0,
+                _ => true,
+            })
             .min_by(|p, q| norm(sub(*p, near)).total_cmp(&norm(sub(*q, near))))
     }
 }
@@ -290,17 +405,43 @@ pub fn fit_curved_with(
             / total;
         (off < 0.02).then(|| fit_cylinder(&verts, axis)).flatten()
     };
-    let candidates = [cylinder(&tris), cylinder(&own), fit_sphere(&verts)];
-    candidates
+    let candidates = [
+        cylinder(&tris),
+        cylinder(&own),
+        fit_sphere(&verts),
+        fit_cone(&verts, &tris, noise),
+        fit_cone(&verts, &own, noise),
+    ];
+    let accepted: Vec<(Surface, f64)> = candidates
         .into_iter()
         .flatten()
         .filter(|surf| accepts(surf, &verts, &tris, noise) || accepts(surf, &verts, &own, noise))
         // Model selection: a curved fit must explain the face much better than a plane does
         // (a noisy flat face fits a sphere of radius 350 to its noise, as well as a plane).
         .filter(|surf| rms(surf, &verts) < MAX_RMS_OF_PLANE * flat)
-        .min_by(|a, b| rms(a, &points).total_cmp(&rms(b, &points)))
-        .map(|surf| oriented(surf, &tris))
+        .map(|surf| (surf, rms(&surf, &points)))
+        .collect();
+    // And a cone, one parameter more than a cylinder, must explain the face much better than
+    // an accepted cylinder or sphere does: a noisy cylinder fits a cone of a fraction of a
+    // degree a little closer than its cylinder, by fitting the noise.
+    let simpler = accepted
+        .iter()
+        .filter(|(s, _)| !matches!(s, Surface::Cone { .. }))
+        .map(|&(_, r)| r)
+        .fold(f64::INFINITY, f64::min);
+    accepted
+        .into_iter()
+        .filter(|(s, r)| !matches!(s, Surface::Cone { .. }) || *r < MAX_RMS_OF_SIMPLER * simpler)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(surf, _)| oriented(surf, &tris))
 }
+
+/// A cone is taken over an accepted cylinder or sphere only when its RMS distance to the
+/// face's vertices and centroids is under this fraction of theirs: the extra parameter (the
+/// half-angle) must explain at least half of what the simpler surface leaves. A 2 mm mesh of
+/// the fixtures' frustum (r 20 to 10 over 40 mm) leaves 2.9 mm to the best cylinder and 0.01
+/// to its cone; a noisy cylinder leaves about the same to both.
+pub const MAX_RMS_OF_SIMPLER: f64 = 0.5;
 
 /// A curved fit is accepted within this many times the mesh's noise ([`fit_curved_with`]).
 pub const NOISE_RMS_FACTOR: f64 = 1.5;
@@ -440,6 +581,19 @@ fn oriented(surf: Surface, tris: &[Facet]) -> Surface {
             radius,
             outward: outward * sign,
         },
+        Surface::Cone {
+            apex,
+            axis,
+            half_angle,
+            radius,
+            outward,
+        } => Surface::Cone {
+            apex,
+            axis,
+            half_angle,
+            radius,
+            outward: outward * sign,
+        },
         plane => plane,
     }
 }
@@ -477,6 +631,112 @@ fn fit_cylinder(verts: &[[f64; 3]], axis: [f64; 3]) -> Option<Surface> {
         outward: 1.0,
     })
 }
+
+/// The cone through `verts` whose axis is the normal of the plane of the `facets`' normal tips
+/// (the module's derivation); `None` when the normals do not lie on such a circle (a plane's,
+/// a sphere's, a torus's) or when the cone is a cylinder within the fit's tolerance (its radius
+/// changes over the face by less than [`MAX_RMS_FRACTION`] of itself or [`NOISE_RMS_FACTOR`]
+/// times the mesh's `noise`: that face is a cylinder, which has a parameter less).
+fn fit_cone(verts: &[[f64; 3]], facets: &[Facet], noise: f64) -> Option<Surface> {
+    let total: f64 = facets.iter().map(|f| f.0).sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let mean_n = scale(
+        facets
+            .iter()
+            .fold([0.0; 3], |acc, &(a, n, _)| add(acc, scale(n, a))),
+        1.0 / total,
+    );
+    let mut m = [[0.0; 3]; 3];
+    for &(a, n, _) in facets {
+        let d = sub(n, mean_n);
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += a * d[i] * d[j] / total;
+            }
+        }
+    }
+    let (vals, vecs) = sym3_eigen(m)?;
+    // The normals' tips lie on a circle: no spread along the axis (the variance of n.a, the
+    // cylinder's 0.02, 8 degrees), against a circle's spread across it. A sphere's normals
+    // fill a cap (a hemisphere's n.a has variance 1/12 against 1/3 across), a plane's
+    // scatter only by their noise.
+    if !(vals[0] < 0.02 && vals[0] < CONE_CIRCLE_RATIO * vals[1]) {
+        return None;
+    }
+    let mut axis = normalize(vecs[0]);
+    let (u, v) = crate::geom::plane_basis(axis);
+    let c0 = crate::geom::mean(verts);
+    let local: Vec<[f64; 3]> = verts
+        .iter()
+        .map(|&p| {
+            let d = sub(p, c0);
+            [dot(d, u), dot(d, v), dot(d, axis)]
+        })
+        .collect();
+    // x^2 + y^2 + D x + E y + F + G h + H h^2 = 0, least squares.
+    let (mut a, mut b) = ([[0.0; 5]; 5], [0.0; 5]);
+    for &[x, y, h] in &local {
+        let row = [x, y, 1.0, h, h * h];
+        let rhs = -(x * x + y * y);
+        for i in 0..5 {
+            for j in 0..5 {
+                a[i][j] += row[i] * row[j];
+            }
+            b[i] += row[i] * rhs;
+        }
+    }
+    let [dd, ee, ..] = solve(a, b)?;
+    let (x0, y0) = (-dd / 2.0, -ee / 2.0);
+    // rho = r0 + k h, least squares over the distances from that axis.
+    let n = local.len() as f64;
+    let (mut sh, mut shh, mut sr, mut shr) = (0.0, 0.0, 0.0, 0.0);
+    for &[x, y, h] in &local {
+        let rho = (x - x0).hypot(y - y0);
+        sh += h;
+        shh += h * h;
+        sr += rho;
+        shr += h * rho;
+    }
+    let det = n * shh - sh * sh;
+    if !(det > 0.0) {
+        return None;
+    }
+    let mut k = (n * shr - sh * sr) / det;
+    let r0 = (sr - k * sh) / n;
+    let (h_lo, h_hi) = local
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, hi), p| {
+            (l.min(p[2]), hi.max(p[2]))
+        });
+    let mean_radius = r0 + k * sh / n;
+    let change = (k * (h_hi - h_lo)).abs();
+    if !(mean_radius > 0.0)
+        || change <= (MAX_RMS_FRACTION * mean_radius).max(NOISE_RMS_FACTOR * noise)
+    {
+        return None;
+    }
+    let mut h_apex = -r0 / k;
+    if k < 0.0 {
+        // The axis from the apex into the cone: the radius grows along it.
+        axis = scale(axis, -1.0);
+        k = -k;
+        h_apex = -h_apex;
+    }
+    let centre = add(c0, add(scale(u, x0), scale(v, y0)));
+    Some(Surface::Cone {
+        apex: add(centre, scale(axis, h_apex)),
+        axis,
+        half_angle: k.atan(),
+        radius: mean_radius,
+        outward: 1.0,
+    })
+}
+
+/// The normals' spread along a cone's axis is under this fraction of their spread across it
+/// ([`fit_cone`]): the ratio [`super::curved`] asks of a feature's walls for their axis.
+const CONE_CIRCLE_RATIO: f64 = 0.1;
 
 /// The sphere through `verts`: the algebraic fit `|p|^2 + D.p + F = 0` on centred coordinates.
 fn fit_sphere(verts: &[[f64; 3]]) -> Option<Surface> {
@@ -560,6 +820,34 @@ mod tests {
             }
         }
         Mesh::new(positions, triangles)
+    }
+
+    /// A frustum's side (no caps): `n` segments around, `m` along, radius `r0` at `o` to `r1`
+    /// at `o + l axis`.
+    fn frustum(n: usize, m: usize, r0: f64, r1: f64, l: f64, o: [f64; 3], axis: [f64; 3]) -> Mesh {
+        let mut mesh = tube(n, m, 1.0, l, o, axis);
+        let axis = normalize(axis);
+        for p in mesh.positions.iter_mut() {
+            let d = sub(*p, o);
+            let h = dot(d, axis);
+            let radial = sub(d, scale(axis, h));
+            let r = r0 + (r1 - r0) * h / l;
+            *p = add(o, add(scale(axis, h), scale(radial, r)));
+        }
+        mesh
+    }
+
+    /// Uniform noise in [-e, e] on each coordinate (RMS e / sqrt 3), from a linear
+    /// congruential sequence.
+    fn jitter(m: &mut Mesh, e: f64, mut state: u64) {
+        for p in m.positions.iter_mut() {
+            for x in p.iter_mut() {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                *x += e * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0);
+            }
+        }
     }
 
     fn normals(m: &Mesh) -> Vec<[f64; 3]> {
@@ -690,6 +978,192 @@ mod tests {
         let torus = crate::mesh::primitives::torus(10.0, 3.0, 48, 16);
         let all: Vec<u32> = (0..torus.n_faces() as u32).collect();
         assert_eq!(fit_curved(&torus, &all, &normals(&torus)), None);
+    }
+
+    /// The fixtures' frustum (r 20 to 10 over 40 mm along unit(1, 0.35, 0.2)), tessellated 48
+    /// around and 20 along, fits as its cone: axis from the apex into the cone (minus the
+    /// frustum's), apex 80 mm from the wide end, half-angle atan(1/4) = 14.036 degrees, normals
+    /// out; a point 1 mm out along the normal is at +1, the normal there the cone's.
+    #[test]
+    fn a_tessellated_frustum_off_the_axes_fits_its_cone() {
+        let axis = normalize([1.0, 0.35, 0.2]);
+        let o = [5.0, -3.0, 7.0];
+        let m = frustum(48, 20, 20.0, 10.0, 40.0, o, axis);
+        let all: Vec<u32> = (0..m.n_faces() as u32).collect();
+        let s = fit_curved(&m, &all, &normals(&m)).expect("a cone");
+        let Surface::Cone {
+            apex,
+            axis: a,
+            half_angle,
+            radius,
+            outward,
+        } = s
+        else {
+            panic!("{s:?}")
+        };
+        assert!(dot(a, axis) < -(1.0 - 1e-9), "{a:?}");
+        // Vertices on the cone: the fit is exact up to rounding.
+        assert!(
+            norm(sub(apex, add(o, scale(axis, 80.0)))) < 1e-6,
+            "{apex:?}"
+        );
+        assert!((half_angle.to_degrees() - 0.25f64.atan().to_degrees()).abs() < 1e-6);
+        assert!((radius - 15.0).abs() < 1e-6, "{radius}");
+        assert_eq!(outward, 1.0);
+        assert_eq!(s.name(), "cone");
+        // On the generator at station 10 (radius 17.5), 1 mm out along the normal.
+        let (u, _) = crate::geom::plane_basis(axis);
+        let on = add(o, add(scale(axis, 10.0), scale(u, 17.5)));
+        let nrm = s.normal_at(on).unwrap();
+        let k = 0.25f64.atan();
+        let want = sub(scale(u, k.cos()), scale(axis, -k.sin()));
+        assert!(norm(sub(nrm, want)) < 1e-9, "{nrm:?}");
+        assert!((s.signed_distance(add(on, nrm)) - 1.0).abs() < 1e-9);
+        assert!((s.radius_at(on).unwrap() - 17.5).abs() < 1e-9);
+        assert!((s.radial_distance(on) - 17.5).abs() < 1e-9);
+    }
+
+    /// The same frustum, 2 mm triangles, with uniform noise of RMS 0.058 mm on each
+    /// coordinate: still its cone, to 0.1 degree and 0.1 mm; turned inside out (a conical
+    /// bore, normals toward the axis), the same cone with `outward` -1.
+    #[test]
+    fn a_noisy_frustum_and_a_conical_bore_fit_their_cone() {
+        let axis = normalize([1.0, 0.35, 0.2]);
+        let o = [5.0, -3.0, 7.0];
+        let mut m = frustum(48, 20, 20.0, 10.0, 40.0, o, axis);
+        jitter(&mut m, 0.1, 0x9e37_79b9);
+        let all: Vec<u32> = (0..m.n_faces() as u32).collect();
+        let check = |s: Surface, sign: f64| {
+            let Surface::Cone {
+                apex,
+                axis: a,
+                half_angle,
+                outward,
+                ..
+            } = s
+            else {
+                panic!("{s:?}")
+            };
+            assert!(dot(a, axis) < -(0.1f64.to_radians().cos()), "{a:?}");
+            assert!(
+                (half_angle.to_degrees() - 14.036).abs() < 0.1,
+                "{half_angle}"
+            );
+            // The apex lies 80 mm out on the axis: its error grows as 1 / tan(alpha), 0.4 mm.
+            assert!(norm(sub(apex, add(o, scale(axis, 80.0)))) < 0.4, "{apex:?}");
+            assert_eq!(outward, sign);
+        };
+        check(fit_curved(&m, &all, &normals(&m)).expect("a cone"), 1.0);
+        for t in m.triangles.iter_mut() {
+            t.swap(1, 2);
+        }
+        check(fit_curved(&m, &all, &normals(&m)).expect("a cone"), -1.0);
+    }
+
+    /// The rule between a cylinder and a cone, on faces r 12, 80 mm long along unit(1, 0.35,
+    /// 0.2), with noise of RMS 0.058 (the mesh's noise given as such):
+    /// - a noisy cylinder has no cone: the one its noise suggests changes its radius over the
+    ///   face by less than the fits' tolerance ([`fit_cone`]), so it is its cylinder;
+    /// - a cone whose radius changes by 0.25 mm (2.1% of it, just past that tolerance) leaves
+    ///   0.090 mm (vertices and centroids) to the best cylinder against 0.051 to its cone: the
+    ///   cone does not halve the cylinder's RMS ([`MAX_RMS_OF_SIMPLER`]) and the face is read
+    ///   as the cylinder (from 0.3 mm on, 0.103 against 0.051, it is a cone);
+    /// - one changing by 0.48 mm (4%) is a cone, of half-angle atan(0.48 / 80) = 0.34 degrees;
+    ///   and a cone of 1 degree is one too.
+    #[test]
+    fn a_cylinder_is_not_taken_for_a_cone_of_a_tiny_half_angle() {
+        let axis = normalize([1.0, 0.35, 0.2]);
+        let o = [3.0, -2.0, 5.0];
+        let noisy = |dr: f64| {
+            let mut m = frustum(40, 40, 12.0, 12.0 - dr, 80.0, o, axis);
+            jitter(&mut m, 0.1, 0x2545_f491);
+            m
+        };
+        let m = noisy(0.0);
+        let all: Vec<u32> = (0..m.n_faces() as u32).collect();
+        let n = normals(&m);
+        let (verts, tris) = face_samples(&m, &all, &n);
+        assert_eq!(fit_cone(&verts, &tris, 0.0), None);
+        let s = fit_curved_with(&m, &all, &n, 0.058).expect("a cylinder");
+        assert!(matches!(s, Surface::Cylinder { .. }), "{s:?}");
+        let read = |dr: f64| {
+            let m = noisy(dr);
+            let n = normals(&m);
+            let (verts, tris) = face_samples(&m, &all, &n);
+            let cone = fit_cone(&verts, &tris, 0.058).expect("a cone fit");
+            (fit_curved_with(&m, &all, &n, 0.058).expect("a fit"), cone)
+        };
+        // 0.25 mm: the cone is fitted, and refused by the RMS rule (on the vertices and the
+        // triangles' centroids, as fit_curved_with compares them).
+        let m = noisy(0.25);
+        let n = normals(&m);
+        let (verts, tris) = face_samples(&m, &all, &n);
+        let points: Vec<[f64; 3]> = verts
+            .iter()
+            .copied()
+            .chain(tris.iter().map(|t| t.2))
+            .collect();
+        let cone = fit_cone(&verts, &tris, 0.058).expect("a cone fit");
+        let s = fit_curved_with(&m, &all, &n, 0.058).expect("a fit");
+        assert!(matches!(s, Surface::Cylinder { .. }), "{s:?}");
+        let (r_cyl, r_cone) = (rms(&s, &points), rms(&cone, &points));
+        assert!(
+            r_cone > MAX_RMS_OF_SIMPLER * r_cyl && r_cone < 0.6 * r_cyl,
+            "{r_cone} {r_cyl}"
+        );
+        for (dr, deg) in [
+            (0.48, (0.48f64 / 80.0).atan().to_degrees()),
+            (80.0 * 1f64.to_radians().tan(), 1.0),
+        ] {
+            let (s, _) = read(dr);
+            let Surface::Cone { half_angle, .. } = s else {
+                panic!("{dr}: {s:?}")
+            };
+            assert!(
+                (half_angle.to_degrees() - deg).abs() < 0.05,
+                "{dr}: {half_angle}"
+            );
+        }
+    }
+
+    #[test]
+    fn lines_meet_cones_on_their_nappe() {
+        // Apex at the origin, axis +z, 45 degrees: the nappe is z = sqrt(x^2 + y^2), z > 0.
+        let c = Surface::Cone {
+            apex: [0.0; 3],
+            axis: [0.0, 0.0, 1.0],
+            half_angle: std::f64::consts::FRAC_PI_4,
+            radius: 5.0,
+            outward: 1.0,
+        };
+        let p = c
+            .intersect([0.0, 0.0, 5.0], [1.0, 0.0, 0.0], [4.0, 0.0, 5.0])
+            .unwrap();
+        assert!(norm(sub(p, [5.0, 0.0, 5.0])) < 1e-12, "{p:?}");
+        // A line parallel to the axis meets both nappes, at z = 3 and z = -3: the nappe's
+        // point, though the mirror's is nearer to `near`.
+        let p = c
+            .intersect([3.0, 0.0, 3.0], [0.0, 0.0, 1.0], [3.0, 0.0, -3.0])
+            .unwrap();
+        assert!(norm(sub(p, [3.0, 0.0, 3.0])) < 1e-12, "{p:?}");
+        // A line parallel to a generator meets the cone once.
+        let p = c
+            .intersect([-1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0; 3])
+            .unwrap();
+        assert!(norm(sub(p, [-0.5, 0.0, 0.5])) < 1e-12, "{p:?}");
+        // The one parallel to the generator on the other side meets only the mirror nappe.
+        assert_eq!(
+            c.intersect([1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0; 3]),
+            None
+        );
+        // Below the apex, the mirror nappe is not the cone: a horizontal line there misses it.
+        assert_eq!(
+            c.intersect([0.0, 0.0, -2.0], [1.0, 0.0, 0.0], [2.0, 0.0, -2.0]),
+            None
+        );
+        // Behind the apex the nearest point is the apex.
+        assert!((c.signed_distance([0.0, 0.0, -2.0]) - 2.0).abs() < 1e-12);
+        assert!((c.signed_distance([0.0, 0.0, 2.0]) + 2f64.sqrt()).abs() < 1e-12);
     }
 
     #[test]

@@ -453,8 +453,9 @@ pub unsafe extern "C" fn st_report_feature_host_shape(
     })
 }
 
-/// The axis (unit) of feature `i`'s host, when its shape has one (a cylinder): written to
-/// `axis[0..3]` with `*known` true; otherwise `*known` false and `axis` zeroed.
+/// The axis (unit) of feature `i`'s host, when its shape has one (a cylinder; a cone, from
+/// its apex into it): written to `axis[0..3]` with `*known` true; otherwise `*known` false
+/// and `axis` zeroed.
 ///
 /// # Safety
 /// `report` is NULL or a live report; `axis` is NULL or writable for 3 doubles; `known` is
@@ -477,8 +478,9 @@ pub unsafe extern "C" fn st_report_feature_host_axis(
     })
 }
 
-/// The radius of feature `i`'s host (a cylinder or sphere), in mesh units, with `*known`
-/// true; `*known` false and `*radius` 0 for a plane or when the report gives no host.
+/// The radius of feature `i`'s host (a cylinder or sphere; a cone's at the feature's base
+/// point), in mesh units, with `*known` true; `*known` false and `*radius` 0 for a plane or
+/// when the report gives no host.
 ///
 /// # Safety
 /// `report` is NULL or a live report; `radius` and `known` are NULL or writable.
@@ -498,6 +500,57 @@ pub unsafe extern "C" fn st_report_feature_host_radius(
         }
         Ok(st_status::ST_OK)
     })
+}
+
+/// The apex of feature `i`'s host when it is a cone: written to `apex[0..3]` with `*known`
+/// true; otherwise `*known` false and `apex` zeroed.
+///
+/// # Safety
+/// `report` is NULL or a live report; `apex` is NULL or writable for 3 doubles; `known` is
+/// NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_host_apex(
+    report: *const st_report,
+    i: usize,
+    apex: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_feature_host_apex", [report, apex, known], {
+        let f = unsafe { &*report }.feature("st_report_feature_host_apex", i)?;
+        let a = f.host.as_ref().and_then(|h| h.apex);
+        unsafe {
+            std::ptr::copy_nonoverlapping(a.unwrap_or([0.0; 3]).as_ptr(), apex, 3);
+            *known = a.is_some();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The half-angle of feature `i`'s host when it is a cone (between its axis and its surface),
+/// in degrees, with `*known` true; otherwise `*known` false and `*degrees` 0.
+///
+/// # Safety
+/// `report` is NULL or a live report; `degrees` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_host_half_angle(
+    report: *const st_report,
+    i: usize,
+    degrees: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!(
+        "st_report_feature_host_half_angle",
+        [report, degrees, known],
+        {
+            let f = unsafe { &*report }.feature("st_report_feature_host_half_angle", i)?;
+            let d = f.host.as_ref().and_then(|h| h.half_angle_deg);
+            unsafe {
+                *degrees = d.unwrap_or(0.0);
+                *known = d.is_some();
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
 }
 
 /// The id of the feature that feature `i` lies in or on (a counterbore for the hole in its
