@@ -522,9 +522,11 @@ fn run_segmentation_comparison() -> Vec<Agreement> {
     out
 }
 
-/// Our faces against CGAL 5.5's Shape_detection region growing (`cgal_regions`) on 47 meshes:
-/// block_top's raw and noisy, curved's raw, uniform2 and noisy. Faces and regions under 1% of
-/// the part's area are left out; IoU is over the triangles, weighted by area. Measured (the
+/// Our faces against CGAL 5.5's Shape_detection region growing (`cgal_regions`) on 56 meshes:
+/// block_top's raw and noisy, curved's raw, uniform2 and noisy (the cone parts' cone faces,
+/// which the bridge cannot grow, left out; their planar end faces compared). Faces and
+/// regions under 1% of the part's area are left out; IoU is over the triangles, weighted by
+/// area. Measured (the
 /// table this test prints) and asserted:
 /// - every planar face of ours has a CGAL plane region with IoU >= 0.85 (measured worst 0.876,
 ///   a pocket floor of a noisy mesh, where CGAL's 3-sigma vertex distance drops triangles; 0.918
@@ -587,7 +589,7 @@ fn cgal_region_growing_agrees_with_our_faces() {
         domes += dome as usize;
     }
     if !filtered {
-        assert_eq!(all.len(), 47);
+        assert_eq!(all.len(), 56);
         assert_eq!(domes, 6, "dome meshes with a CGAL sphere on our dome");
         assert!(
             cylinders_fitted as f64 >= 0.9 * cylinders as f64,
