@@ -96,3 +96,25 @@ def test_curved_hosts_are_validated_by_their_shape():
     bad = _radial_feature("cylinder")
     del bad["host"]["axis_point"]
     assert compare.soft_field_problems(bad)
+
+
+def _cone_feature():
+    """A truth feature on a 45-degree cone (apex at the origin, axis +Z): at the host point
+    (10, 0, 10) the radius is 10 and the outward normal (1, 0, -1) / sqrt 2."""
+    s = 0.5 ** 0.5
+    host = {"shape": "cone", "axis": [0.0, 0.0, 1.0], "apex": [0.0, 0.0, 0.0],
+            "half_angle_deg": 45.0, "radius": 10.0, "point": [10.0, 0.0, 10.0],
+            "normal": [s, 0.0, -s]}
+    return {"id": 0, "kind": "pocket", "direction": [s, 0.0, -s], "host": host}
+
+
+def test_cone_hosts_are_validated_by_their_shape():
+    assert compare.soft_field_problems(_cone_feature()) == []
+    for key, value in (("half_angle_deg", 90.0), ("half_angle_deg", 40.0), ("radius", 9.0),
+                       ("point", [10.0, 0.0, 11.0]), ("axis", [0.0, 0.6, 0.6]), ("apex", None)):
+        bad = _cone_feature()
+        bad["host"][key] = value
+        assert compare.soft_field_problems(bad), (key, value)
+    bad = _cone_feature()
+    bad["direction"] = bad["host"]["normal"] = [1.0, 0.0, 0.0]  # radial, not the cone's normal
+    assert compare.soft_field_problems(bad)
