@@ -347,6 +347,9 @@ fn compare_with_cgal(name: &str, m: &Mesh, params: &bridge::CgalRegionParams) ->
             Surface::Plane { .. } => 0u8,
             Surface::Cylinder { .. } => 1,
             Surface::Sphere { .. } => 2,
+            // The bridge's region growing fits planes, cylinders and spheres: our cone faces
+            // (the cone parts' hosts) have no CGAL counterpart to compare with.
+            Surface::Cone { .. } => continue,
         };
         a.ours[kind as usize] += 1;
         let best = regions
@@ -386,6 +389,7 @@ fn compare_with_cgal(name: &str, m: &Mesh, params: &bridge::CgalRegionParams) ->
                     fm.angle_deg = 0.0;
                     fm.cgal_radius = q[3];
                 }
+                Surface::Cone { .. } => unreachable!("cone faces are skipped above"),
             }
         }
         a.matches.push(fm);
@@ -518,9 +522,11 @@ fn run_segmentation_comparison() -> Vec<Agreement> {
     out
 }
 
-/// Our faces against CGAL 5.5's Shape_detection region growing (`cgal_regions`) on 47 meshes:
-/// block_top's raw and noisy, curved's raw, uniform2 and noisy. Faces and regions under 1% of
-/// the part's area are left out; IoU is over the triangles, weighted by area. Measured (the
+/// Our faces against CGAL 5.5's Shape_detection region growing (`cgal_regions`) on 56 meshes:
+/// block_top's raw and noisy, curved's raw, uniform2 and noisy (the cone parts' cone faces,
+/// which the bridge cannot grow, left out; their planar end faces compared). Faces and
+/// regions under 1% of the part's area are left out; IoU is over the triangles, weighted by
+/// area. Measured (the
 /// table this test prints) and asserted:
 /// - every planar face of ours has a CGAL plane region with IoU >= 0.85 (measured worst 0.876,
 ///   a pocket floor of a noisy mesh, where CGAL's 3-sigma vertex distance drops triangles; 0.918
@@ -583,7 +589,7 @@ fn cgal_region_growing_agrees_with_our_faces() {
         domes += dome as usize;
     }
     if !filtered {
-        assert_eq!(all.len(), 47);
+        assert_eq!(all.len(), 56);
         assert_eq!(domes, 6, "dome meshes with a CGAL sphere on our dome");
         assert!(
             cylinders_fitted as f64 >= 0.9 * cylinders as f64,

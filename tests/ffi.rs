@@ -171,6 +171,9 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
     let files = small_fixtures();
     assert!(!files.is_empty(), "fixtures/ holds no mesh");
     let mut features_seen = 0;
+    // Features on a cone host (the curved family's cone parts), whose apex and half-angle the
+    // accessors give.
+    let mut cones = 0;
     for path in files
         .iter()
         .filter(|p| p.to_string_lossy().contains(".raw."))
@@ -273,6 +276,41 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                 let want = f.host.as_ref().and_then(|h| h.radius);
                 assert_eq!(known, want.is_some());
                 assert!(same_f64(x, want.unwrap_or(0.0)), "{x} vs {want:?}");
+                assert_eq!(
+                    st_report_feature_host_apex(r, i, axis.as_mut_ptr(), &mut known),
+                    st_status::ST_OK
+                );
+                // The JSON's host has no apex or half-angle (report-v1 gives `host` its
+                // shape, axis and radius only): they are checked against those instead. The
+                // base point lies on the cone, at the JSON's radius from the axis through the
+                // apex, and at the half-angle seen from the apex.
+                let cone = f.host.as_ref().filter(|h| h.shape == "cone");
+                assert_eq!(known, cone.is_some(), "{:?}", f.host);
+                let apex = axis;
+                let mut alpha = f64::NAN;
+                let mut alpha_known = false;
+                assert_eq!(
+                    st_report_feature_host_half_angle(r, i, &mut alpha, &mut alpha_known),
+                    st_status::ST_OK
+                );
+                assert_eq!(alpha_known, cone.is_some());
+                if let Some(h) = cone {
+                    let (a, radius) = (h.axis.unwrap(), h.radius.unwrap());
+                    let v = [0, 1, 2].map(|k| f.base_point[k] - apex[k]);
+                    let along = v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
+                    let off = [0, 1, 2].map(|k| v[k] - along * a[k]);
+                    let radial = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt();
+                    assert!(along > 0.0, "apex {apex:?} behind {:?}", f.base_point);
+                    assert!(
+                        (radial - radius).abs() < 1e-6 * radius,
+                        "{radial} vs {radius}"
+                    );
+                    let seen = radial.atan2(along).to_degrees();
+                    assert!((seen - alpha).abs() < 1e-6, "{seen} vs {alpha}");
+                } else {
+                    assert_eq!((apex, alpha), ([0.0; 3], 0.0));
+                }
+                cones += usize::from(cone.is_some());
                 let mut parent = i64::MIN;
                 assert_eq!(
                     st_report_feature_parent(r, i, &mut parent),
@@ -342,6 +380,10 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
     assert!(
         features_seen > 0,
         "no fixture gave a feature: the accessors were never exercised"
+    );
+    assert!(
+        cones >= 3,
+        "{cones} features on cones: the cone accessors were hardly exercised"
     );
 }
 
