@@ -2,8 +2,9 @@
 # Every test of shape-terra, from a fresh Debian 12 machine with rustup: installs what the
 # tests need (apt and pip), then runs rustfmt and clippy, the Rust tests (unit, integration, C
 # and C++ harness),
-# the header drift check, the fixture regeneration check, the recognition floor over a set of
-# fixtures, the MeshLab and binding tests in Python, the Python package (pip-installed into a
+# the header drift check, the fixture regeneration check, the recognition floor over the
+# fixtures and over held-out parts (heldout.py), the MeshLab and binding tests in Python, the
+# Python package (pip-installed into a
 # venv: its functions and the Dask batch against `shape-terra batch`) and the FreeCAD add-on's
 # tests.
 #
@@ -64,6 +65,19 @@ step "header drift" header_drift
 step "fixtures regenerate and match" scripts/fixtures/check.sh
 step "recognition floor (F1 on every family and variant, scans included)" \
   python3 scripts/eval.py --min-f1 0.95 --jobs 2
+# Parts that are not in fixtures/: the families again with random sizes, positions, angles,
+# blends, drafts and hosts (seed 1, two parts a family, uniform2/raw/noisy), held to the same
+# floor. About 90 s, most of it FreeCAD.
+heldout_floor() {
+  local out
+  out=$(mktemp -d /tmp/shape-terra-heldout.XXXXXX)
+  python3 scripts/fixtures/heldout.py --seed 1 --per-family 2 --out "$out" >/dev/null &&
+    python3 scripts/eval.py --fixtures "$out" --min-f1 0.95 --jobs 2 | grep "^ALL"
+  local rc=$?
+  rm -rf "$out"
+  return $rc
+}
+step "recognition floor on held-out parts (scripts/fixtures/heldout.py)" heldout_floor
 step "Python: MeshLab reads our PLY, the fixture check" python3 -m pytest -q tests/python
 # `pip install ./python` into a fresh venv (the base's numpy, pytest and dask visible), bundling
 # the library built above rather than compiling the crate again (SHAPE_TERRA_PREBUILT_LIB; a
