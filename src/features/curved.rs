@@ -152,6 +152,35 @@ pub(super) fn feature(
         kind,
         &offsets,
     );
+    // A blind feature with a cap is measured on fitted surfaces, not on its extreme vertices:
+    // from the rim's highest (a pocket) or lowest (a boss) point on the host surface, each rim
+    // vertex within the noise of the fitted host projected on it, to the cap's mean level. The extremes of noisy
+    // vertices stand about 3 sigma past the surfaces (on the noisy cone parts, heights 2.0 to
+    // 2.2% long at 0.05 mm noise).
+    let height = match cap.filter(|_| through_host.is_none()) {
+        Some(c) => {
+            // Only a vertex within 3 times the noise of the host moves onto it: farther, the
+            // fit is what is off (a raw dome's sphere fitted 0.5 mm low, the disk's side in
+            // its face), and the vertex is where the surface is.
+            let on_host = |p: [f64; 3]| {
+                let d = host.signed_distance(p);
+                match host.normal_at(p) {
+                    Some(nh) if d.abs() <= 3.0 * patches.noise => crate::geom::sub(p, scale(nh, d)),
+                    _ => p,
+                }
+            };
+            let rim_level = rim_pts.iter().map(|&p| dot(direction, on_host(p)));
+            let rim_level = match kind {
+                FeatureKind::Protrusion => rim_level.fold(f64::INFINITY, f64::min),
+                _ => rim_level.fold(f64::NEG_INFINITY, f64::max),
+            };
+            let cap_vertices = mesh.vertices_of(&patches.patches[c as usize].triangles);
+            let cap_level = cap_vertices.iter().map(along).sum::<f64>() / cap_vertices.len() as f64;
+            let h = (cap_level - rim_level).abs();
+            if h > 0.0 && h.is_finite() { h } else { height }
+        }
+        None => height,
+    };
     let rim2 = plane_points(&rim_pts, direction);
     let shape = FeatureShape {
         triangles: &region.triangles,
