@@ -570,8 +570,9 @@ fn features_on_shafts_and_domes_are_recognized_with_their_own_axes() {
 /// 1%, vertices), with its host the cone: axis from the apex into it within 0.5 degrees of
 /// minus the frustum's, half-angle within 0.05 degrees, apex within 0.5 mm, and the radius at
 /// the base point the truth's within 1%. On the noisy meshes (0.05 mm on each coordinate) the
-/// direction holds to 0.5 degrees and the height, the extent of noisy vertices, to 4 sigma
-/// (0.2 mm: 2.9% of the hole's 7).
+/// direction holds to 0.5 degrees and the blind features' heights, measured on the fitted
+/// host and the cap's mean level, to 1% (the through hole's, the extent of its noisy
+/// vertices, to 4 sigma: 0.2 mm).
 #[test]
 fn features_on_a_cone_are_recognized_normal_to_its_surface() {
     let dir = fixtures().join("curved");
@@ -606,8 +607,9 @@ fn features_on_a_cone_are_recognized_normal_to_its_surface() {
                     f.direction
                 );
                 let h = tf["height"].as_f64().unwrap();
+                let tolerance = if f.through { 0.2 } else { 0.01 * h };
                 assert!(
-                    (f.height - h).abs() < 0.2,
+                    (f.height - h).abs() < tolerance,
                     "{name}: height {} vs {h}",
                     f.height
                 );
