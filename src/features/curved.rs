@@ -38,7 +38,7 @@ const WALL_COS: f64 = 0.5;
 /// A feature spans more, along its host's normal, than this many times the host's RMS distance to
 /// its fitted surface (its noise): 0.05 mm noise on the noisy fixtures, 0.3 mm; the smallest
 /// fixture features reach 3 mm.
-const MIN_REACH_OF_NOISE: f64 = 6.0;
+pub(super) const MIN_REACH_OF_NOISE: f64 = 6.0;
 
 /// A planar cap whose normal is within this many degrees of the walls' axis gives the
 /// direction.

@@ -235,6 +235,14 @@ pub fn find(
             }
             None => cap_height(mesh, patches, &region.triangles, n, d0, kind, &offsets),
         };
+        // A feature rises above or sinks below its host by more than the mesh's noise can: on
+        // a scan the flattest band of a rounded edge becomes a face of its own, 0.12 mm below
+        // the floor it rounds off (2 sigma of that scan's noise), and read as a pocket around
+        // the through hole inside it. Curved hosts hold their features to the same bound
+        // (`curved::MIN_REACH_OF_NOISE`).
+        if through_host.is_none() && height <= super::curved::MIN_REACH_OF_NOISE * patches.noise {
+            continue;
+        }
         // Through holes are found from both ends: keep the end whose host normal is
         // canonical, so the result does not depend on the mesh's numbering.
         if through_host.is_some() && !canonical(n) {

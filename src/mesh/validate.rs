@@ -77,7 +77,7 @@ impl Validation {
         say(
             self.degenerate_faces,
             "degenerate (zero-area) triangles",
-            "dropped before analysis",
+            "dropped before analysis (two corners at one point become one vertex)",
         );
         say(
             self.duplicate_faces,
@@ -225,6 +225,51 @@ pub fn duplicate_faces(mesh: &Mesh) -> Vec<bool> {
 /// A copy of `mesh` without its degenerate and duplicate triangles (vertices kept, so indices
 /// still refer to the input's own vertices).
 pub fn cleaned(mesh: &Mesh) -> Mesh {
+    // The corners of a degenerate triangle closer than 1e-6 of the bounding box diagonal are
+    // at one point: they become one vertex (the lowest index), which takes that triangle and
+    // its neighbours across those sides out and leaves the surface closed. Dropped alone, it
+    // would leave a hole of three edges in a closed mesh: a Poisson reconstruction of a scan
+    // held one triangle with sides of 7e-6 to 1.1e-5 mm on the rim of a through hole, whose
+    // rim then ended on the hole, and the hole was not found.
+    let diag = mesh.bbox().map_or(0.0, |b| b.diagonal());
+    let degenerate = degenerate_faces(mesh);
+    let mut to: Vec<u32> = (0..mesh.n_vertices() as u32).collect();
+    fn root(to: &mut [u32], mut v: u32) -> u32 {
+        while to[v as usize] != v {
+            to[v as usize] = to[to[v as usize] as usize];
+            v = to[v as usize];
+        }
+        v
+    }
+    let mut merged = false;
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if !degenerate[f] || t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            continue;
+        }
+        let p = |k: usize| mesh.positions[t[k] as usize];
+        let len = |a: usize, b: usize| crate::geom::norm(crate::geom::sub(p(a), p(b)));
+        for (a, b) in [(0, 1), (1, 2), (2, 0)] {
+            if len(a, b) <= 1e-6 * diag {
+                let (x, y) = (root(&mut to, t[a]), root(&mut to, t[b]));
+                if x != y {
+                    to[x.max(y) as usize] = x.min(y);
+                    merged = true;
+                }
+            }
+        }
+    }
+    let remapped;
+    let mesh = if merged {
+        let triangles = mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(|v| root(&mut to, v)))
+            .collect();
+        remapped = Mesh::new(mesh.positions.clone(), triangles);
+        &remapped
+    } else {
+        mesh
+    };
     let degenerate = degenerate_faces(mesh);
     let duplicate = duplicate_faces(mesh);
     let triangles = mesh
@@ -283,5 +328,34 @@ mod tests {
         );
         assert_eq!(v.boundary_edges, 8);
         assert_eq!(v.components, 1);
+    }
+
+    #[test]
+    fn a_sliver_with_two_corners_at_one_point_is_collapsed_not_cut_out() {
+        // A closed icosahedron with one vertex doubled 1e-15 away: the triangle between the two
+        // copies and a third corner is degenerate, and its neighbour across the short side is
+        // too. Cleaned, the copies are one vertex and the surface is closed again.
+        let mut m = primitives::icosphere(1.0, 0);
+        let v = m.positions.len() as u32;
+        let p = m.positions[0];
+        m.positions.push([p[0] + 1e-15, p[1], p[2]]);
+        // Re-point one of vertex 0's triangles at the copy, and close the gap by a sliver
+        // pair (0, copy, x) and (copy, 0, y) across the two sides the re-pointed triangle
+        // now leaves open.
+        let f = m.triangles.iter().position(|t| t.contains(&0)).unwrap();
+        let t = m.triangles[f];
+        let k = t.iter().position(|&x| x == 0).unwrap();
+        let (x, y) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+        m.triangles[f][k] = v;
+        m.triangles.push([0, v, y]);
+        m.triangles.push([v, 0, x]);
+        let before = validate(&m).unwrap();
+        assert_eq!(before.degenerate_faces, 2);
+        assert_eq!(before.boundary_edges, 0);
+        let c = cleaned(&m);
+        let after = validate(&c).unwrap();
+        assert_eq!(after.boundary_edges, 0, "{after:?}");
+        assert_eq!(after.degenerate_faces, 0);
+        assert_eq!(c.n_faces(), 20);
     }
 }
