@@ -278,7 +278,10 @@ pub fn find(
         if let Some(w) = &walls {
             // Where the walls are blended or drafted the rim is not the profile: the profile
             // is the section at mid-height (report-v1), classified as the rim would be.
-            if !w.blends.is_empty() || w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg) {
+            if !w.blends.is_empty()
+                || w.draft_deg.abs() > DRAFT_DEG.max(w.resolution_deg)
+                || jagged(&rim2)
+            {
                 // Simplified to 0.5% of the section's size (0.07 mm for a 200 mm^2 boss, about
                 // the sagitta of a 2 mm chord on an r8 circle and 1.5 times the noisy
                 // fixtures' sigma): noise wiggles go, corners stay.
@@ -529,6 +532,28 @@ pub(super) fn despiked(mut points: Vec<[f64; 3]>, n: [f64; 3]) -> Vec<[f64; 3]> 
             None => return points,
         }
     }
+}
+
+/// Whether an outline zigzags: its vertices turn, all told (each turn's size, either way),
+/// through more than three full turns. A machined outline turns once (an L or a slot a little
+/// more, by noise); a scan's boundary between two faces that meet without an edge runs as a
+/// staircase along the reconstruction's grid, 45 and 90 degrees at every step (a small round
+/// boss's rim turned 1890 degrees and read as a 20-gon). Such a rim is not the profile; the
+/// section at mid-height is.
+fn jagged(p: &[[f64; 2]]) -> bool {
+    let n = p.len();
+    if n < 4 {
+        return false;
+    }
+    let total: f64 = (0..n)
+        .map(|i| {
+            let (a, b, c) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
+            let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+            let (vx, vy) = (c[0] - b[0], c[1] - b[1]);
+            (ux * vy - uy * vx).atan2(ux * vx + uy * vy).abs()
+        })
+        .sum();
+    total > 3.0 * 2.0 * std::f64::consts::PI
 }
 
 /// The turn, in degrees, past which a rim loop is turning back on itself (see [`despiked`]).
@@ -821,5 +846,44 @@ mod tests {
         assert!(out.contains(&[3.0, 0.1, 0.0]));
         let again = despiked(out.clone(), n);
         assert_eq!(again, out);
+    }
+
+    #[test]
+    fn a_staircase_rim_is_jagged_and_a_machined_outline_is_not() {
+        // A circle of radius 3 sampled every 15 degrees, an L, and the circle's staircase
+        // along a 0.85 grid (each vertex snapped to the grid, steps of 90 degrees).
+        let circle: Vec<[f64; 2]> = (0..24)
+            .map(|i| {
+                let a = std::f64::consts::PI * i as f64 / 12.0;
+                [3.0 * a.cos(), 3.0 * a.sin()]
+            })
+            .collect();
+        assert!(!jagged(&circle));
+        let l = [
+            [0.0, 0.0],
+            [20.0, 0.0],
+            [20.0, 6.0],
+            [6.0, 6.0],
+            [6.0, 15.0],
+            [0.0, 15.0],
+        ];
+        assert!(!jagged(&l));
+        let mut stairs: Vec<[f64; 2]> = Vec::new();
+        for q in &circle {
+            let g = q.map(|x| (x / 0.85).round() * 0.85);
+            if let Some(&last) = stairs.last() {
+                let last: [f64; 2] = last;
+                if last != g {
+                    // Step along x first, then y: a staircase, not a diagonal.
+                    if last[0] != g[0] && last[1] != g[1] {
+                        stairs.push([g[0], last[1]]);
+                    }
+                    stairs.push(g);
+                }
+            } else {
+                stairs.push(g);
+            }
+        }
+        assert!(jagged(&stairs), "{stairs:?}");
     }
 }
