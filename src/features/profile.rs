@@ -186,7 +186,7 @@ fn obround_deviation(p: &[[f64; 2]], w: f64, l: f64, angle_deg: f64) -> (f64, f6
 
 /// Turning angles (radians, positive left) at each vertex of a counter-clockwise polygon,
 /// after dropping vertices closer than `1e-9` of the perimeter to their predecessor.
-fn turning(p: &[[f64; 2]]) -> Vec<f64> {
+pub(super) fn turning(p: &[[f64; 2]]) -> Vec<f64> {
     let n = p.len();
     (0..n)
         .map(|i| {

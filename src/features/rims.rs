@@ -518,13 +518,8 @@ pub(super) fn despiked(mut points: Vec<[f64; 3]>, n: [f64; 3]) -> Vec<[f64; 3]> 
         if m < 4 {
             return points;
         }
-        let p = plane_points(&points, n);
-        let spike = (0..m).find(|&i| {
-            let (a, b, c) = (p[(i + m - 1) % m], p[i], p[(i + 1) % m]);
-            let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
-            let (vx, vy) = (c[0] - b[0], c[1] - b[1]);
-            (ux * vy - uy * vx).atan2(ux * vx + uy * vy).abs() > limit
-        });
+        let turns = profile::turning(&plane_points(&points, n));
+        let spike = turns.iter().position(|t| t.abs() > limit);
         match spike {
             Some(i) => {
                 points.remove(i);
@@ -541,18 +536,10 @@ pub(super) fn despiked(mut points: Vec<[f64; 3]>, n: [f64; 3]) -> Vec<[f64; 3]> 
 /// boss's rim turned 1890 degrees and read as a 20-gon). Such a rim is not the profile; the
 /// section at mid-height is.
 fn jagged(p: &[[f64; 2]]) -> bool {
-    let n = p.len();
-    if n < 4 {
+    if p.len() < 4 {
         return false;
     }
-    let total: f64 = (0..n)
-        .map(|i| {
-            let (a, b, c) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
-            let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
-            let (vx, vy) = (c[0] - b[0], c[1] - b[1]);
-            (ux * vy - uy * vx).atan2(ux * vx + uy * vy).abs()
-        })
-        .sum();
+    let total: f64 = profile::turning(p).iter().map(|t| t.abs()).sum();
     total > 3.0 * 2.0 * std::f64::consts::PI
 }
 
