@@ -475,11 +475,11 @@ pub fn classify(p: &[[f64; 2]]) -> Profile {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The corners of a 20 x 15 L with arms 6 wide, counter-clockwise.
-    const L_PROFILE: [[f64; 2]; 6] = [
+    pub(crate) const L_PROFILE: [[f64; 2]; 6] = [
         [0.0, 0.0],
         [20.0, 0.0],
         [20.0, 6.0],

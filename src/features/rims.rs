@@ -846,15 +846,7 @@ mod tests {
             })
             .collect();
         assert!(!jagged(&circle));
-        let l = [
-            [0.0, 0.0],
-            [20.0, 0.0],
-            [20.0, 6.0],
-            [6.0, 6.0],
-            [6.0, 15.0],
-            [0.0, 15.0],
-        ];
-        assert!(!jagged(&l));
+        assert!(!jagged(&super::profile::tests::L_PROFILE));
         let mut stairs: Vec<[f64; 2]> = Vec::new();
         for q in &circle {
             let g = q.map(|x| (x / 0.85).round() * 0.85);
