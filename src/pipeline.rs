@@ -12,7 +12,7 @@ use crate::io::{ReadError, ReadOptions};
 use crate::laplacian::{Operator, OperatorError};
 use crate::mesh::remesh::{RemeshError, Remeshed};
 use crate::mesh::{Mesh, MeshError};
-use crate::report::{CrossSection, Feature, FeatureKind, InputInfo, Report, SCHEMA};
+use crate::report::{CrossSection, Feature, InputInfo, Report, SCHEMA};
 use crate::spectrum::{Spectrum, SpectrumError, smallest_eigenpairs};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -331,10 +331,7 @@ fn recognize_ordered(
                              rim explains (its retention differs from its rim's by {:.0}%); \
                              its direction is the normal of the plane through its rim, its \
                              height the surface's extent from that plane",
-                            match f.kind {
-                                FeatureKind::Protrusion => "protrusion",
-                                FeatureKind::Pocket => "pocket",
-                            },
+                            f.kind.as_str(),
                             100.0 * f.contrast,
                         ));
                         out.push(open_report_feature(work, f, to_input));
@@ -413,6 +410,8 @@ fn recognize_ordered(
         leftover,
         timings_ms: timer.timings,
         warnings,
+        base: None,
+        patterns: Vec::new(),
     };
     Ok(Recognized {
         report,
@@ -464,6 +463,11 @@ fn open_report_feature(work: &Mesh, f: ambiguity::OpenFeature, to_input: &[u32])
         draft_deg: None,
         blends: None,
         parent: None,
+        class: None,
+        open_ends: None,
+        hole: None,
+        blend: None,
+        triangles: None,
     }
 }
 
@@ -498,6 +502,11 @@ fn to_report_feature(
         blends: f.blends,
         // An index into the rim features for now; `sort_features` makes it an id.
         parent: f.parent,
+        class: None,
+        open_ends: None,
+        hole: None,
+        blend: None,
+        triangles: None,
     }
 }
 

@@ -26,6 +26,13 @@ pub struct Report {
     /// when nothing). Optional in report-v1: a report without it reads as empty.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// The stock the features are cut from or stand on (report-v1 "Machining class, surfaces
+    /// and base"); absent when no stock could be read (no planar faces to frame it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<Base>,
+    /// Features that repeat on a line or a circle (report-v1 `patterns`); not written when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub patterns: Vec<Pattern>,
 }
 
 /// What was analysed.
@@ -49,6 +56,11 @@ pub enum FeatureKind {
     Protrusion,
     /// Material removed: pocket, blind or through hole, slot.
     Pocket,
+    /// A bevelled edge of the part that is no feature's own blend (its `blend` holds the
+    /// measures).
+    Chamfer,
+    /// A rounded edge of the part that is no feature's own blend.
+    Fillet,
 }
 
 impl FeatureKind {
@@ -57,8 +69,250 @@ impl FeatureKind {
         match self {
             FeatureKind::Protrusion => "protrusion",
             FeatureKind::Pocket => "pocket",
+            FeatureKind::Chamfer => "chamfer",
+            FeatureKind::Fillet => "fillet",
         }
     }
+}
+
+/// What a machinist or a CAM system calls a feature (report-v1 `class`). One closed set,
+/// serialized to the report's strings here and nowhere else.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FeatureClass {
+    /// A round pocket: straight or tapered walls, blind or through.
+    Hole,
+    /// A closed through pocket that is not round.
+    Passage,
+    /// A closed blind pocket that is not round.
+    Pocket,
+    /// A channel: both long walls present, open through the stock at one or both ends.
+    Slot,
+    /// Material taken away along an edge of the stock: open through the stock on a long side.
+    Step,
+    /// A cut around a turned surface's axis.
+    Groove,
+    /// A round protrusion.
+    Boss,
+    /// A protrusion that is not round.
+    Pad,
+    /// A thin wall: width under a quarter of its length and under its height.
+    Rib,
+    /// A shallow smooth depression without walls.
+    Dimple,
+    /// A raised smooth cap without walls.
+    Bump,
+    /// A bevelled edge of the part.
+    Chamfer,
+    /// A rounded edge of the part.
+    Fillet,
+    /// Anything else.
+    Other,
+}
+
+impl FeatureClass {
+    /// Every class, in the order of report-v1's list.
+    pub const ALL: [FeatureClass; 14] = [
+        FeatureClass::Hole,
+        FeatureClass::Passage,
+        FeatureClass::Pocket,
+        FeatureClass::Slot,
+        FeatureClass::Step,
+        FeatureClass::Groove,
+        FeatureClass::Boss,
+        FeatureClass::Pad,
+        FeatureClass::Rib,
+        FeatureClass::Dimple,
+        FeatureClass::Bump,
+        FeatureClass::Chamfer,
+        FeatureClass::Fillet,
+        FeatureClass::Other,
+    ];
+
+    /// The report's string for this class.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FeatureClass::Hole => "hole",
+            FeatureClass::Passage => "passage",
+            FeatureClass::Pocket => "pocket",
+            FeatureClass::Slot => "slot",
+            FeatureClass::Step => "step",
+            FeatureClass::Groove => "groove",
+            FeatureClass::Boss => "boss",
+            FeatureClass::Pad => "pad",
+            FeatureClass::Rib => "rib",
+            FeatureClass::Dimple => "dimple",
+            FeatureClass::Bump => "bump",
+            FeatureClass::Chamfer => "chamfer",
+            FeatureClass::Fillet => "fillet",
+            FeatureClass::Other => "other",
+        }
+    }
+
+    /// The class named by the report's string, if any.
+    pub fn parse(s: &str) -> Option<FeatureClass> {
+        Self::ALL.into_iter().find(|c| c.as_str() == s)
+    }
+}
+
+/// A hole's type (report-v1 `hole.type`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HoleType {
+    /// One diameter.
+    Simple,
+    /// Under a wider flat-bottomed hole of its own (the counterbore, its `parent`).
+    Counterbore,
+    /// With a conical rim chamfer (a `rim` chamfer blend).
+    Countersink,
+    /// Under a wider hole whose floor is a cone down to it (a counterdrill, its `parent`).
+    Counterdrill,
+}
+
+/// How a hole ends (report-v1 `hole.bottom`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HoleBottom {
+    /// A flat floor.
+    Flat,
+    /// A drill point.
+    Cone,
+    /// Open on both ends.
+    Through,
+}
+
+/// A counterbore's or counterdrill's measures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Counterbore {
+    /// Its diameter, in the report's units.
+    pub diameter: f64,
+    /// Its depth below the host, in the report's units.
+    pub depth: f64,
+}
+
+/// A countersink's measures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Countersink {
+    /// Its diameter at the host, in the report's units.
+    pub diameter: f64,
+    /// Its included angle, in degrees (90 for a 45-degree chamfer).
+    pub angle_deg: f64,
+}
+
+/// A hole's machining measures (report-v1 `hole`), on the innermost hole of a compound hole.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hole {
+    /// Simple, counterbore, countersink or counterdrill.
+    #[serde(rename = "type")]
+    pub hole_type: HoleType,
+    /// The hole's own diameter, in the report's units.
+    pub diameter: f64,
+    /// Its depth from its host (its `height`), in the report's units.
+    pub depth: f64,
+    /// Flat, cone (a drill point) or through.
+    pub bottom: HoleBottom,
+    /// A drill point's included angle, in degrees.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_angle_deg: Option<f64>,
+    /// The counterbore (or counterdrill) it lies under.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counterbore: Option<Counterbore>,
+    /// Its countersink.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub countersink: Option<Countersink>,
+    /// The nearest standard size within the measuring error, in words.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub standard: Option<String>,
+}
+
+/// An edge treatment reported as a feature of its own (kinds `chamfer`, `fillet`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EdgeBlend {
+    /// Chamfer leg or fillet radius, in the report's units.
+    pub size: f64,
+    /// Its length along the edge, in the report's units.
+    pub length: f64,
+    /// The angle between the two faces it joins, in degrees (90 on a block's edge).
+    pub angle_deg: f64,
+}
+
+/// A feature's input triangles by role (report-v1 `triangles`), each list ascending.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrianglesByRole {
+    /// Walls: the sides between host and floor or tip.
+    #[serde(default)]
+    pub wall: Vec<u32>,
+    /// A pocket's floor.
+    #[serde(default)]
+    pub floor: Vec<u32>,
+    /// A protrusion's tip.
+    #[serde(default)]
+    pub cap: Vec<u32>,
+    /// The feature's own fillets and chamfers (and an edge treatment's band).
+    #[serde(default)]
+    pub blend: Vec<u32>,
+}
+
+/// How the stock is made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BaseKind {
+    /// A profile swept along `direction` (a block, a plate).
+    Extrusion,
+    /// A profile turned about `direction` (a shaft, a flange).
+    Revolution,
+    /// Neither.
+    Other,
+}
+
+/// The stock's triangles by role.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BaseTriangles {
+    /// On the stock's sides (parallel to, or around, its direction).
+    pub side: Vec<u32>,
+    /// On its two ends (normal to its direction).
+    pub end: Vec<u32>,
+}
+
+/// The stock the features are cut from or stand on (report-v1 `base`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Base {
+    /// Extrusion, revolution or other.
+    pub kind: BaseKind,
+    /// The extrusion direction or the turning axis (unit).
+    pub direction: [f64; 3],
+    /// Its extent along `direction`, in the report's units.
+    pub height: f64,
+    /// Its profile normal to `direction`, with the features filled back in.
+    pub cross_section: CrossSection,
+    /// Its triangles by role (input triangle indices, ascending).
+    pub triangles: BaseTriangles,
+}
+
+/// Features that repeat on a line or a circle (report-v1 `patterns`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pattern {
+    /// `"linear"` or `"polar"`.
+    pub kind: String,
+    /// The members' ids, in order along the line or around the circle.
+    pub features: Vec<usize>,
+    /// How many.
+    pub count: usize,
+    /// A linear pattern's step, in the report's units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch: Option<f64>,
+    /// A polar pattern's step, in degrees.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle_deg: Option<f64>,
+    /// A polar pattern's centre.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 3]>,
+    /// A polar pattern's axis (unit), or a linear one's direction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// A polar pattern's radius (the bolt circle's), in the report's units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
 }
 
 /// One recognized feature.
@@ -100,6 +354,25 @@ pub struct Feature {
     /// floor). Absent or null: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parent: Option<usize>,
+    /// What a machinist calls it (report-v1 `class`).
+    #[serde(
+        rename = "class",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub class: Option<FeatureClass>,
+    /// Slots and steps: how many ends of the feature's length break out through the stock.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub open_ends: Option<u8>,
+    /// Holes: type, diameter, depth, bottom, counterbore and countersink.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hole: Option<Hole>,
+    /// Kinds `chamfer` and `fillet`: the edge treatment's measures.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blend: Option<EdgeBlend>,
+    /// The feature's input triangles by role.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub triangles: Option<TrianglesByRole>,
 }
 
 /// The surface a feature stands on or is cut into.

@@ -338,6 +338,11 @@ mod tests {
             draft_deg: None,
             blends: None,
             parent: None,
+            class: None,
+            open_ends: None,
+            hole: None,
+            blend: None,
+            triangles: None,
         }
     }
 

@@ -89,5 +89,10 @@ pub fn feature(work: &Mesh, candidate: &Candidate, to_input: &[u32]) -> Option<F
         draft_deg: None,
         blends: None,
         parent: None,
+        class: None,
+        open_ends: None,
+        hole: None,
+        blend: None,
+        triangles: None,
     })
 }
