@@ -5,7 +5,9 @@
 //! The parameters are the tree of [`crate::params`]: each stage takes its own part of it.
 
 use crate::features::patches::Patches;
-use crate::features::{ambiguity, centroid, rims};
+use crate::features::stock::Stock;
+use crate::features::tolerances::Tolerances;
+use crate::features::{ambiguity, breakout, centroid, classify, rims};
 use crate::filtering::filter;
 use crate::heat::{HeatError, Retention, retention};
 use crate::io::{ReadError, ReadOptions};
@@ -224,14 +226,40 @@ fn recognize_ordered(
         let fp = &params.features;
         let patches = Patches::new(work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
         let mut found = rims::find(work, &patches, fp, working.part_area);
-        let regions = ambiguity::unexplained_regions(work, &patches, &found);
         let edge = crate::mesh::adjacency::EdgeLengths::of(work).median();
-        let open: Vec<ambiguity::Region> =
-            ambiguity::open_regions(&regions, &fp.ambiguity, edge, working.part_area)
-                .cloned()
-                .collect();
+        let diagonal = work.bbox().map_or(0.0, |b| b.diagonal());
+        let tol = Tolerances::new(patches.noise, edge, diagonal);
+        let stock = Stock::of(work, &patches, &tol);
+        let unexplained = |found: &[rims::RimFeature]| {
+            let regions = ambiguity::unexplained_regions(work, &patches, found);
+            let open: Vec<ambiguity::Region> =
+                ambiguity::open_regions(&regions, &fp.ambiguity, edge, working.part_area)
+                    .cloned()
+                    .collect();
+            // The rounding the mesh gives every edge: strips no face or feature explains.
+            let rounding = ambiguity::edge_rounding(regions.iter(), &open);
+            (regions, open, rounding)
+        };
+        let (mut regions, mut open, rounding) = unexplained(&found);
+        let tol = tol.with_rounding(rounding);
+        // What the stock's faces and the rims leave: cuts through the stock, edge treatments.
+        if let Some(stock) = &stock {
+            let cuts = breakout::find(
+                work,
+                &patches,
+                stock,
+                &tol,
+                &found,
+                fp.max_area_fraction * working.part_area,
+                crate::geom::SharpAngle::new(fp.planar_tolerance_deg),
+            );
+            if !cuts.is_empty() {
+                found.extend(cuts);
+                rims::set_parents(&patches, &mut found);
+                (regions, open, _) = unexplained(&found);
+            }
+        }
         // Blends no larger than the rounding the mesh gives every edge are that rounding.
-        let rounding = ambiguity::edge_rounding(regions.iter(), &open);
         if rounding > 0.0 {
             for f in found.iter_mut() {
                 if let Some(b) = f.blends.as_mut() {
@@ -240,7 +268,7 @@ fn recognize_ordered(
             }
         }
         let unexplained: f64 = regions.iter().map(|r| r.area).sum();
-        (found, open, unexplained, patches)
+        (found, open, unexplained, patches, stock, tol)
     });
     timer.lap("features");
     let stages = if params.skip_heat {
@@ -255,7 +283,7 @@ fn recognize_ordered(
              confidence is its rim's agreement alone"
                 .to_string(),
         ),
-        (Some((_, open, unexplained, _)), HeatStages::Auto) => open.is_empty().then(|| {
+        (Some((_, open, unexplained, ..)), HeatStages::Auto) => open.is_empty().then(|| {
             let share = 100.0 * unexplained / working.part_area.max(f64::MIN_POSITIVE);
             let rest = if share >= 0.005 {
                 format!(", but for {share:.2}% of its area in strips too narrow to hold one")
@@ -311,14 +339,32 @@ fn recognize_ordered(
     if !progress.update("features", 0.0) {
         return Err(Error::Cancelled);
     }
+    let mut base = None;
+    let mut classified: Option<(Option<Stock>, Tolerances)> = None;
     let mut features: Vec<Feature> = match params.method {
         Method::Rims => {
-            let (found, open, _, patches) = rim_features.expect("the rims method read its faces");
+            let (found, open, _, patches, stock, tol) =
+                rim_features.expect("the rims method read its faces");
+            let triangle_map = working.triangle_map(mesh);
+            // The stock: the faces no feature holds.
+            let mut claimed = vec![false; patches.patches.len()];
+            for f in &found {
+                for &t in &f.triangles {
+                    claimed[patches.of_triangle[t as usize] as usize] = true;
+                }
+            }
+            if let Some(s) = &stock {
+                let mut b = s.base(work, &patches, &claimed);
+                b.triangles.side = triangle_map.input(work, &b.triangles.side);
+                b.triangles.end = triangle_map.input(work, &b.triangles.end);
+                base = Some(b);
+            }
+            classified = Some((stock, tol));
             let mut out: Vec<Feature> = found
                 .into_iter()
                 .map(|f| {
                     let support = heat.as_ref().map(|h| h.support(&f.vertices));
-                    to_report_feature(work, f, support, to_input)
+                    to_report_feature(work, f, support, to_input, &triangle_map)
                 })
                 .collect();
             // Surface the faces leave open: the heat islands propose, the region measures.
@@ -356,6 +402,15 @@ fn recognize_ordered(
     let scale = work.bbox().map_or(1.0, |b| b.diagonal());
     drop_unmeasured(&mut features, scale, &mut warnings);
     sort_features(&mut features, scale);
+    if let Some((stock, tol)) = &classified {
+        classify::classify(
+            &mut features,
+            &mesh.positions,
+            stock.as_ref(),
+            tol,
+            units == crate::params::Units::Mm,
+        );
+    }
     timer.lap("features");
     let mut in_feature = vec![false; mesh.n_vertices()];
     for f in &features {
@@ -410,7 +465,7 @@ fn recognize_ordered(
         leftover,
         timings_ms: timer.timings,
         warnings,
-        base: None,
+        base,
         patterns: Vec::new(),
     };
     Ok(Recognized {
@@ -463,7 +518,11 @@ fn open_report_feature(work: &Mesh, f: ambiguity::OpenFeature, to_input: &[u32])
         draft_deg: None,
         blends: None,
         parent: None,
-        class: None,
+        // Smooth, without walls or a sharp rim: what the faces could not explain.
+        class: Some(match f.kind {
+            crate::report::FeatureKind::Protrusion => crate::report::FeatureClass::Bump,
+            _ => crate::report::FeatureClass::Dimple,
+        }),
         open_ends: None,
         hole: None,
         blend: None,
@@ -477,12 +536,23 @@ fn to_report_feature(
     f: rims::RimFeature,
     heat_support: Option<f64>,
     to_input: &[u32],
+    triangle_map: &TriangleMap,
 ) -> Feature {
     let c = centroid(work, &f.vertices);
     let vertices = input_ids(&f.vertices, to_input);
     let mut direction = f.direction;
     if f.through && !rims::canonical(direction) {
         direction = [-direction[0], -direction[1], -direction[2]];
+    }
+    let has_blends = f.blends.as_ref().is_some_and(|b| !b.is_empty());
+    let mut roles = classify::roles(work, &f.triangles, f.kind, direction, has_blends);
+    for list in [
+        &mut roles.wall,
+        &mut roles.floor,
+        &mut roles.cap,
+        &mut roles.blend,
+    ] {
+        *list = triangle_map.input(work, list);
     }
     Feature {
         id: 0,
@@ -505,8 +575,8 @@ fn to_report_feature(
         class: None,
         open_ends: None,
         hole: None,
-        blend: None,
-        triangles: None,
+        blend: f.edge_blend,
+        triangles: Some(roles),
     }
 }
 
@@ -639,7 +709,47 @@ pub struct WorkingMesh {
     pub warnings: Vec<String>,
 }
 
+/// Working-mesh triangles to the input's: each input triangle by its corners' weld
+/// representatives ([`WorkingMesh::representative`]), which is what a working triangle's
+/// corners map to ([`WorkingMesh::to_input`]).
+pub struct TriangleMap {
+    by_corners: std::collections::HashMap<[u32; 3], u32>,
+    to_input: Vec<u32>,
+}
+
+impl TriangleMap {
+    /// The input triangles of working triangles `triangles`, ascending; a working triangle with
+    /// no input counterpart (none: repairs drop triangles, they do not make them) is left out.
+    pub fn input(&self, work: &Mesh, triangles: &[u32]) -> Vec<u32> {
+        let mut out: Vec<u32> = triangles
+            .iter()
+            .filter_map(|&t| {
+                let mut k = work.triangles[t as usize].map(|v| self.to_input[v as usize]);
+                k.sort_unstable();
+                self.by_corners.get(&k).copied()
+            })
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+}
+
 impl WorkingMesh {
+    /// The map from this mesh's triangles to those of `input`, the mesh it was made from.
+    pub fn triangle_map(&self, input: &Mesh) -> TriangleMap {
+        let mut by_corners = std::collections::HashMap::with_capacity(input.n_faces());
+        for (t, tri) in input.triangles.iter().enumerate().rev() {
+            let mut k = tri.map(|v| self.representative[v as usize]);
+            k.sort_unstable();
+            by_corners.insert(k, t as u32);
+        }
+        TriangleMap {
+            by_corners,
+            to_input: self.to_input.clone(),
+        }
+    }
+
     /// Every input vertex that `vertices` (input vertices, as [`Self::to_input`] gives them)
     /// stand for, ascending and without repeats: a welded vertex brings every copy of it.
     pub fn input_vertices(&self, vertices: &[u32]) -> Vec<u32> {

@@ -355,11 +355,7 @@ pub struct Feature {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parent: Option<usize>,
     /// What a machinist calls it (report-v1 `class`).
-    #[serde(
-        rename = "class",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "class", default, skip_serializing_if = "Option::is_none")]
     pub class: Option<FeatureClass>,
     /// Slots and steps: how many ends of the feature's length break out through the stock.
     #[serde(default, skip_serializing_if = "Option::is_none")]

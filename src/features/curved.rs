@@ -238,6 +238,7 @@ pub(super) fn feature(
         host_patch: l.patch,
         host,
         parent: None,
+        edge_blend: None,
     })
 }
 

@@ -25,6 +25,8 @@
 //! The paper's own measurement is kept as [`axis_by_centroids`] for the paper-faithful mode.
 
 pub mod ambiguity;
+pub mod breakout;
+pub mod classify;
 pub mod curved;
 pub mod open_pockets;
 pub mod paper;
@@ -33,7 +35,9 @@ pub mod primitive_regions;
 pub mod profile;
 pub mod rims;
 pub mod section;
+pub mod stock;
 pub mod surfaces;
+pub mod tolerances;
 
 use crate::geom::{dot, normalize, sub};
 use crate::mesh::Mesh;

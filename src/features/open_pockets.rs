@@ -265,6 +265,7 @@ fn from_floor(
         draft_deg: None,
         blends: None,
         parent: None,
+        edge_blend: None,
     })
 }
 

@@ -55,6 +55,9 @@ pub struct RimFeature {
     /// Index (in the list [`find`] returns) of the feature whose region holds this one's host
     /// face: a counterbore for the hole in its floor, a boss for the boss on its tip.
     pub parent: Option<usize>,
+    /// An edge treatment's measures ([`super::breakout`]): chamfer leg or fillet radius, length
+    /// along the edge and the angle between the faces it joins.
+    pub edge_blend: Option<crate::report::EdgeBlend>,
 }
 
 /// A boundary loop of a patch: its halfedges in order.
@@ -310,6 +313,7 @@ pub fn find(
             host_patch: l.patch,
             host,
             parent: None,
+            edge_blend: None,
         });
     }
     // Pockets that broke out through a wall have no closed rim: found from their floors.
@@ -321,7 +325,7 @@ pub fn find(
 
 /// Each feature's parent: of the other features whose region holds a triangle of its host
 /// face, the smallest (the innermost).
-fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
+pub fn set_parents(patches: &Patches, found: &mut [RimFeature]) {
     let parents: Vec<Option<usize>> = found
         .iter()
         .enumerate()

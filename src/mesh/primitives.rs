@@ -128,6 +128,35 @@ pub fn torus(big_r: f64, small_r: f64, nu: usize, nv: usize) -> Mesh {
     Mesh::new(positions, triangles)
 }
 
+/// An axis-aligned box from corner `lo` to corner `hi`: 8 vertices, 12 outward triangles (two
+/// per face). The plainest machined stock, for tests of the stock and its features.
+pub fn box_mesh(lo: [f64; 3], hi: [f64; 3]) -> Mesh {
+    let positions = (0..8)
+        .map(|i| {
+            [
+                if i & 1 == 0 { lo[0] } else { hi[0] },
+                if i & 2 == 0 { lo[1] } else { hi[1] },
+                if i & 4 == 0 { lo[2] } else { hi[2] },
+            ]
+        })
+        .collect();
+    let triangles = vec![
+        [0, 2, 3],
+        [0, 3, 1],
+        [4, 5, 7],
+        [4, 7, 6],
+        [0, 1, 5],
+        [0, 5, 4],
+        [2, 6, 7],
+        [2, 7, 3],
+        [0, 4, 6],
+        [0, 6, 2],
+        [1, 3, 7],
+        [1, 7, 5],
+    ];
+    Mesh::new(positions, triangles)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
