@@ -225,11 +225,11 @@ fn recognize_ordered(
     let rim_features = (params.method == Method::Rims).then(|| {
         let fp = &params.features;
         let patches = Patches::new(work, fp.smooth_angle_deg, fp.planar_tolerance_deg);
-        let mut found = rims::find(work, &patches, fp, working.part_area);
         let edge = crate::mesh::adjacency::EdgeLengths::of(work).median();
         let diagonal = work.bbox().map_or(0.0, |b| b.diagonal());
         let tol = Tolerances::new(patches.noise, edge, diagonal);
         let stock = Stock::of(work, &patches, &tol);
+        let mut found = rims::find(work, &patches, fp, working.part_area);
         let unexplained = |found: &[rims::RimFeature]| {
             let regions = ambiguity::unexplained_regions(work, &patches, found);
             let open: Vec<ambiguity::Region> =

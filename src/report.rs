@@ -436,10 +436,33 @@ pub struct CrossSection {
     pub shape: String,
     /// Area of the profile, in squared mesh units.
     pub area: f64,
-    /// The shape's measures: `radius`; `width`, `length`, `angle_deg`; `sides`, ...
+    /// The shape's measures: `radius`; `width`, `length`, `angle_deg`; `sides`, ... A count
+    /// (`sides`) is written as a JSON integer (`"sides": 3`), as a reader compares it with one.
+    #[serde(serialize_with = "counts_as_integers")]
     pub dimensions: BTreeMap<String, f64>,
     /// The profile's outline, in the host face's plane, in mesh coordinates.
     pub outline: Vec<[f64; 3]>,
+}
+
+/// The measures that count things rather than measure lengths or angles.
+const COUNT_DIMENSIONS: [&str; 1] = ["sides"];
+
+/// Serializes `dimensions` with its counts ([`COUNT_DIMENSIONS`]) as integers when they are
+/// whole, every other measure as a float.
+fn counts_as_integers<S: serde::Serializer>(
+    dims: &BTreeMap<String, f64>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut m = s.serialize_map(Some(dims.len()))?;
+    for (k, &v) in dims {
+        if COUNT_DIMENSIONS.contains(&k.as_str()) && v.fract() == 0.0 && (0.0..1e15).contains(&v) {
+            m.serialize_entry(k, &(v as u64))?;
+        } else {
+            m.serialize_entry(k, &v)?;
+        }
+    }
+    m.end()
 }
 
 impl Report {
@@ -484,5 +507,22 @@ mod tests {
         assert_eq!(back["warnings"], serde_json::json!([]));
         back.as_object_mut().unwrap().remove("warnings");
         assert_eq!(back, orig);
+    }
+
+    #[test]
+    fn a_count_of_sides_is_an_integer_in_the_json() {
+        let cs = CrossSection {
+            shape: "polygon".into(),
+            area: 10.0,
+            dimensions: [("sides".to_string(), 3.0), ("radius".to_string(), 2.0)]
+                .into_iter()
+                .collect(),
+            outline: vec![],
+        };
+        let v: serde_json::Value = serde_json::to_value(&cs).unwrap();
+        assert!(v["dimensions"]["sides"].is_u64(), "{v}");
+        assert!(v["dimensions"]["radius"].is_f64(), "{v}");
+        let back: CrossSection = serde_json::from_value(v).unwrap();
+        assert_eq!(back, cs);
     }
 }
