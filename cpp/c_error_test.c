@@ -298,6 +298,34 @@ int main(int argc, char **argv) {
                    "does not exist", "feature index out of range: vertices");
         check(st_report_feature_kind_name(r, n) == NULL && st_report_feature_shape(r, n) == NULL,
               "string accessors answer NULL out of range");
+        /* The optional machining fields: out of range, a bad role, NULL outs. */
+        st_feature_class cls;
+        st_hole_type ht;
+        st_hole_bottom hb;
+        uint32_t ends;
+        bool known;
+        check_fail(st_report_feature_class(r, n, &cls, &known), ST_ERR_INVALID_ARGUMENT,
+                   "does not exist", "feature index out of range: class");
+        check_fail(st_report_feature_open_ends(r, n, &ends, &known), ST_ERR_INVALID_ARGUMENT,
+                   "does not exist", "feature index out of range: open ends");
+        check_fail(st_report_feature_hole(r, n, &ht, &hb, &h, &h, &known),
+                   ST_ERR_INVALID_ARGUMENT, "does not exist", "feature index out of range: hole");
+        check_fail(st_report_feature_edge_blend(r, n, &h, &h, &h, &known),
+                   ST_ERR_INVALID_ARGUMENT, "does not exist",
+                   "feature index out of range: edge blend");
+        check(st_report_feature_class_name(r, n) == NULL &&
+                  st_report_feature_hole_type_name(r, n) == NULL &&
+                  st_report_feature_hole_standard(r, n) == NULL,
+              "machining string accessors answer NULL out of range");
+        check_fail(st_report_feature_triangles(r, 0, ST_ROLE_BLEND + 1, &verts, &count),
+                   ST_ERR_INVALID_ARGUMENT, "st_triangle_role", "a triangle role out of the enum");
+        check_fail(st_report_base_triangles(r, ST_BASE_END + 1, &verts, &count),
+                   ST_ERR_INVALID_ARGUMENT, "st_base_role", "a base role out of the enum");
+        check_fail(st_report_feature_class(r, 0, &cls, NULL), ST_ERR_INVALID_ARGUMENT, "known",
+                   "NULL known");
+        const size_t *members;
+        check_fail(st_report_pattern_features(r, (size_t)-1, &members, &count, &count),
+                   ST_ERR_INVALID_ARGUMENT, "does not exist", "pattern index out of range");
         check_fail(st_report_feature_direction(r, 0, NULL), ST_ERR_INVALID_ARGUMENT, "direction",
                    "NULL direction");
         check_fail(st_report_labels(r, NULL, &nl), ST_ERR_INVALID_ARGUMENT, "labels", "NULL labels");
@@ -310,6 +338,15 @@ int main(int argc, char **argv) {
           "report accessors answer NULL/0 for a NULL report");
     check_fail(st_report_feature_kind(NULL, 0, NULL), ST_ERR_INVALID_ARGUMENT, "report",
                "st_report_feature_kind(NULL report)");
+    {
+        st_base_kind bk;
+        double dir[3], height;
+        bool has;
+        check_fail(st_report_base(NULL, &bk, dir, &height, &has), ST_ERR_INVALID_ARGUMENT,
+                   "report", "st_report_base(NULL report)");
+        check(st_report_base_kind_name(NULL) == NULL && st_report_base_shape(NULL) == NULL,
+              "base strings answer NULL for a NULL report");
+    }
 
     /* Cancel from the callback at several points of the run: the run stops with
      * ST_ERR_CANCELLED, no report, and the callback is not called again. */

@@ -7,8 +7,12 @@
 //                            [--similarity S] [--levels A,B,...] [--refine auto|always|never]
 //                            [--edge-length L] [--no-intrinsic-delaunay] [--seed N]
 //                            [--method rims|paper] [--skip-heat] [--param NAME=VALUE]...
-//                            [--quiet]
+//                            [--quiet] [--features]
 //   shape-terra-harness [flags] --print-params   the parameters (with the flags) as JSON
+//
+// With --features it prints, instead of the report, what the C++ wrapper (shape_terra.hpp)
+// reads of each feature's machining fields, of the base and of the patterns, as JSON shaped
+// like the report's own (absent fields left out), so that a test can compare the two.
 //
 // The flags are those of `shape-terra recognize`, and each is the library parameter of that
 // name: the harness keeps no defaults of its own. Exit status: 0 on success, 1 for a usage
@@ -37,6 +41,104 @@ struct Traits : OpenMesh::DefaultTraits {
 };
 typedef OpenMesh::TriMesh_ArrayKernelT<Traits> TriMesh;
 
+// A JSON string literal (the names the library hands out are plain text).
+std::string quote(const std::string &s) {
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", c);
+            out += buf;
+        } else {
+            out += c;
+        }
+    }
+    return out + "\"";
+}
+
+// A double as JSON, to 17 significant digits so that it reads back to the same value.
+std::string num(double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    return buf;
+}
+
+template <typename T> std::string list(const std::vector<T> &v) {
+    std::string out = "[";
+    for (std::size_t k = 0; k < v.size(); ++k) {
+        out += (k ? "," : "") + std::to_string(v[k]);
+    }
+    return out + "]";
+}
+
+// The machining fields as the wrapper reads them, in the report's shape (--features).
+std::string machining_json(const shape_terra::report &report) {
+    std::string out = "{\"features\":[";
+    for (std::size_t i = 0; i < report.feature_count(); ++i) {
+        shape_terra::feature f = report.feature(i);
+        out += (i ? "," : "") + std::string("{\"id\":") + std::to_string(f.id) +
+               ",\"kind\":" + quote(f.kind_name);
+        if (f.feature_class) {
+            out += ",\"class\":" + quote(f.class_name);
+        }
+        if (f.open_ends) {
+            out += ",\"open_ends\":" + std::to_string(*f.open_ends);
+        }
+        if (f.hole) {
+            const auto &h = *f.hole;
+            static const char *bottoms[] = {"flat", "cone", "through"};
+            out += ",\"hole\":{\"type\":" + quote(h.type_name) + ",\"diameter\":" +
+                   num(h.diameter) + ",\"depth\":" + num(h.depth) + ",\"bottom\":" +
+                   quote(bottoms[h.bottom]);
+            if (h.tip_angle_deg) {
+                out += ",\"tip_angle_deg\":" + num(*h.tip_angle_deg);
+            }
+            if (h.counterbore) {
+                out += ",\"counterbore\":{\"diameter\":" + num((*h.counterbore)[0]) +
+                       ",\"depth\":" + num((*h.counterbore)[1]) + "}";
+            }
+            if (h.countersink) {
+                out += ",\"countersink\":{\"diameter\":" + num((*h.countersink)[0]) +
+                       ",\"angle_deg\":" + num((*h.countersink)[1]) + "}";
+            }
+            if (!h.standard.empty()) {
+                out += ",\"standard\":" + quote(h.standard);
+            }
+            out += "}";
+        }
+        if (f.edge_blend) {
+            out += ",\"blend\":{\"size\":" + num(f.edge_blend->size) + ",\"length\":" +
+                   num(f.edge_blend->length) + ",\"angle_deg\":" + num(f.edge_blend->angle_deg) +
+                   "}";
+        }
+        if (f.triangles) {
+            const auto &t = *f.triangles;
+            out += ",\"triangles\":{\"wall\":" + list(t.wall) + ",\"floor\":" + list(t.floor) +
+                   ",\"cap\":" + list(t.cap) + ",\"blend\":" + list(t.blend) + "}";
+        }
+        out += "}";
+    }
+    out += "]";
+    if (auto b = report.base()) {
+        out += ",\"base\":{\"kind\":" + quote(b->kind_name) + ",\"direction\":[" +
+               num(b->direction[0]) + "," + num(b->direction[1]) + "," + num(b->direction[2]) +
+               "],\"height\":" + num(b->height) + ",\"cross_section\":{\"shape\":" +
+               quote(b->shape) + ",\"area\":" + num(b->area) + "},\"triangles\":{\"side\":" +
+               list(b->side) + ",\"end\":" + list(b->end) + "}}";
+    }
+    out += ",\"patterns\":[";
+    auto patterns = report.patterns();
+    for (std::size_t k = 0; k < patterns.size(); ++k) {
+        out += (k ? "," : "") + std::string("{\"kind\":") + quote(patterns[k].kind) +
+               ",\"features\":" + list(patterns[k].features) +
+               ",\"count\":" + std::to_string(patterns[k].count) + "}";
+    }
+    return out + "]}";
+}
+
 [[noreturn]] void usage(const std::string &why) {
     std::cerr << "shape-terra-harness: " << why << "\n"
               << "usage: shape-terra-harness MESH [--eigenpairs N] [--eigen-tol TOL] "
@@ -44,7 +146,7 @@ typedef OpenMesh::TriMesh_ArrayKernelT<Traits> TriMesh;
                  "[--t-step T] [--mu MU] [--similarity S] [--levels A,B,...] "
                  "[--refine auto|always|never] [--edge-length L] [--no-intrinsic-delaunay] "
                  "[--seed N] [--method rims|paper] [--skip-heat] [--param NAME=VALUE]... "
-                 "[--print-params] [--quiet]\n";
+                 "[--print-params] [--quiet] [--features]\n";
     std::exit(1);
 }
 
@@ -57,6 +159,7 @@ int main(int argc, char **argv) {
     std::string path;
     bool quiet = false;
     bool print_params = false;
+    bool features = false;
     try {
         // Every flag names a library parameter; its value goes to the library as JSON
         // (st_params_set_json), so names, checks and defaults are the library's own.
@@ -106,6 +209,8 @@ int main(int argc, char **argv) {
                 params.skip_heat(true);
             } else if (a == "--print-params") {
                 print_params = true;
+            } else if (a == "--features") {
+                features = true;
             } else if (a == "--quiet") {
                 quiet = true;
             } else if (!a.empty() && a[0] == '-') {
@@ -161,7 +266,7 @@ int main(int argc, char **argv) {
         if (!quiet) {
             std::fprintf(stderr, "\r%-10s 100%%\n%zu features\n", "done", report.feature_count());
         }
-        std::cout << report.json() << "\n";
+        std::cout << (features ? machining_json(report) : std::string(report.json())) << "\n";
         return 0;
     } catch (const shape_terra::error &e) {
         if (!quiet) {

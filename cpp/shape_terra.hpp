@@ -199,6 +199,62 @@ struct feature {
         double size;
     };
     std::vector<blend> blends;
+    /// The machining class (report-v1 `class`), when the report gives one.
+    std::optional<st_feature_class> feature_class;
+    /// Its name ("hole", "slot", ...; empty when the report gives none).
+    std::string class_name;
+    /// Slots and steps: how many ends break out through the stock, when the report says.
+    std::optional<std::uint32_t> open_ends;
+    /// A hole's machining measures (report-v1 `hole`), lengths in the report's units.
+    struct hole_info {
+        st_hole_type type;
+        std::string type_name;
+        st_hole_bottom bottom;
+        double diameter;
+        double depth;
+        /// A drill point's included angle, degrees.
+        std::optional<double> tip_angle_deg;
+        /// The counterbore it lies under: diameter and depth.
+        std::optional<std::array<double, 2>> counterbore;
+        /// Its countersink: diameter and included angle (degrees).
+        std::optional<std::array<double, 2>> countersink;
+        /// The standard size it matches ("M6 clearance (medium)"), empty when none.
+        std::string standard;
+    };
+    std::optional<hole_info> hole;
+    /// Kinds chamfer and fillet: size (leg or radius), length along the edge, angle (degrees)
+    /// between the faces it joins.
+    struct edge_blend_info {
+        double size;
+        double length;
+        double angle_deg;
+    };
+    std::optional<edge_blend_info> edge_blend;
+    /// The input triangles by role (report-v1 `triangles`), when the report gives them.
+    struct triangles_by_role {
+        std::vector<std::uint32_t> wall, floor, cap, blend;
+    };
+    std::optional<triangles_by_role> triangles;
+};
+
+/// The stock the features are cut from or stand on (report-v1 `base`).
+struct base {
+    st_base_kind kind = ST_BASE_OTHER;
+    std::string kind_name;
+    /// Extrusion direction or turning axis (unit).
+    std::array<double, 3> direction{};
+    /// Extent along `direction`, in the report's units.
+    double height = 0;
+    std::string shape;
+    double area = 0;
+    std::vector<std::uint32_t> side, end;
+};
+
+/// Features that repeat (report-v1 `patterns`).
+struct pattern {
+    std::string kind;
+    std::size_t count = 0;
+    std::vector<std::size_t> features;
 };
 
 /// A recognition's report.
@@ -262,7 +318,39 @@ public:
             detail::check(st_report_feature_blend(r, i, k, &b.edge, &b.kind, &b.size));
             f.blends.push_back(b);
         }
+        machining(r, i, f);
         return f;
+    }
+    /// The stock, when the report gives it.
+    std::optional<shape_terra::base> base() const {
+        const st_report *r = p_.get();
+        shape_terra::base b;
+        bool known = false;
+        detail::check(st_report_base(r, &b.kind, b.direction.data(), &b.height, &known));
+        if (!known) {
+            return std::nullopt;
+        }
+        b.kind_name = st_report_base_kind_name(r);
+        b.shape = st_report_base_shape(r);
+        detail::check(st_report_base_area(r, &b.area, &known));
+        b.side = base_triangles(ST_BASE_SIDE);
+        b.end = base_triangles(ST_BASE_END);
+        return b;
+    }
+    /// The patterns of repeating features (empty when none).
+    std::vector<shape_terra::pattern> patterns() const {
+        const st_report *r = p_.get();
+        std::size_t n = 0;
+        detail::check(st_report_pattern_count(r, &n));
+        std::vector<shape_terra::pattern> out(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            out[k].kind = st_report_pattern_kind(r, k);
+            const std::size_t *ids = nullptr;
+            std::size_t m = 0;
+            detail::check(st_report_pattern_features(r, k, &ids, &m, &out[k].count));
+            out[k].features.assign(ids, ids + m);
+        }
+        return out;
     }
     /// What the tool assumed or repaired, one sentence each.
     std::vector<std::string> warnings() const {
@@ -284,6 +372,66 @@ public:
     const st_report *get() const noexcept { return p_.get(); }
 
 private:
+    // The optional machining fields of feature `i` (report-v1 "Machining class, surfaces and
+    // base") into `f`.
+    void machining(const st_report *r, std::size_t i, shape_terra::feature &f) const {
+        bool known = false;
+        st_feature_class c = ST_CLASS_OTHER;
+        detail::check(st_report_feature_class(r, i, &c, &known));
+        if (known) {
+            f.feature_class = c;
+            f.class_name = st_report_feature_class_name(r, i);
+        }
+        std::uint32_t ends = 0;
+        detail::check(st_report_feature_open_ends(r, i, &ends, &known));
+        if (known) {
+            f.open_ends = ends;
+        }
+        feature::hole_info h{};
+        detail::check(st_report_feature_hole(r, i, &h.type, &h.bottom, &h.diameter, &h.depth, &known));
+        if (known) {
+            h.type_name = st_report_feature_hole_type_name(r, i);
+            double a = 0, b = 0;
+            detail::check(st_report_feature_hole_tip_angle(r, i, &a, &known));
+            if (known) {
+                h.tip_angle_deg = a;
+            }
+            detail::check(st_report_feature_hole_counterbore(r, i, &a, &b, &known));
+            if (known) {
+                h.counterbore = std::array<double, 2>{a, b};
+            }
+            detail::check(st_report_feature_hole_countersink(r, i, &a, &b, &known));
+            if (known) {
+                h.countersink = std::array<double, 2>{a, b};
+            }
+            const char *standard = st_report_feature_hole_standard(r, i);
+            h.standard = standard ? standard : "";
+            f.hole = h;
+        }
+        feature::edge_blend_info e{};
+        detail::check(st_report_feature_edge_blend(r, i, &e.size, &e.length, &e.angle_deg, &known));
+        if (known) {
+            f.edge_blend = e;
+        }
+        const std::uint32_t *t = nullptr;
+        std::size_t n = 0;
+        detail::check(st_report_feature_triangles(r, i, ST_ROLE_WALL, &t, &n));
+        if (t != nullptr) {
+            feature::triangles_by_role by;
+            std::vector<std::uint32_t> *lists[] = {&by.wall, &by.floor, &by.cap, &by.blend};
+            for (std::int32_t role = ST_ROLE_WALL; role <= ST_ROLE_BLEND; ++role) {
+                detail::check(st_report_feature_triangles(r, i, role, &t, &n));
+                lists[role]->assign(t, t + n);
+            }
+            f.triangles = std::move(by);
+        }
+    }
+    std::vector<std::uint32_t> base_triangles(st_base_role role) const {
+        const std::uint32_t *t = nullptr;
+        std::size_t n = 0;
+        detail::check(st_report_base_triangles(p_.get(), role, &t, &n));
+        return t ? std::vector<std::uint32_t>(t, t + n) : std::vector<std::uint32_t>{};
+    }
     friend report recognize(const mesh &, const params *,
                             const std::function<bool(std::string_view, double)> &);
     explicit report(st_report *r) : p_(r) {}

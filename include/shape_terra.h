@@ -85,7 +85,8 @@ typedef enum {
 
 /**
  * Kind of a feature. Later versions may report kinds this header does not know: they come
- * as `ST_FEATURE_OTHER`, with their name from [`st_report_feature_kind_name`].
+ * as `ST_FEATURE_OTHER`, with their name from [`st_report_feature_kind_name`]. Kinds are added
+ * at the end, so that a value keeps its number across versions.
  */
 typedef enum {
   /**
@@ -100,6 +101,15 @@ typedef enum {
    * A kind added after this header.
    */
   ST_FEATURE_OTHER = 2,
+  /**
+   * A bevelled edge of the part that is no feature's own blend (measures from
+   * [`st_report_feature_edge_blend`]).
+   */
+  ST_FEATURE_CHAMFER = 3,
+  /**
+   * A rounded edge of the part that is no feature's own blend.
+   */
+  ST_FEATURE_FILLET = 4,
 } st_feature_kind;
 
 /**
@@ -139,6 +149,129 @@ typedef enum {
 } st_blend_kind;
 
 /**
+ * What a machinist or a CAM system calls a feature (report-v1 `class`), in the order of
+ * report-v1's list. Later versions may add classes at the end (their name then comes from
+ * [`st_report_feature_class_name`]), so a value keeps its number across versions.
+ */
+typedef enum {
+  /**
+   * A round pocket: straight or tapered walls, blind or through.
+   */
+  ST_CLASS_HOLE = 0,
+  /**
+   * A closed through pocket that is not round.
+   */
+  ST_CLASS_PASSAGE = 1,
+  /**
+   * A closed blind pocket that is not round.
+   */
+  ST_CLASS_POCKET = 2,
+  /**
+   * A channel open through the stock at one or both ends (see
+   * [`st_report_feature_open_ends`]).
+   */
+  ST_CLASS_SLOT = 3,
+  /**
+   * Material taken away along an edge of the stock.
+   */
+  ST_CLASS_STEP = 4,
+  /**
+   * A cut around a turned surface's axis.
+   */
+  ST_CLASS_GROOVE = 5,
+  /**
+   * A round protrusion.
+   */
+  ST_CLASS_BOSS = 6,
+  /**
+   * A protrusion that is not round.
+   */
+  ST_CLASS_PAD = 7,
+  /**
+   * A thin wall.
+   */
+  ST_CLASS_RIB = 8,
+  /**
+   * A shallow smooth depression without walls.
+   */
+  ST_CLASS_DIMPLE = 9,
+  /**
+   * A raised smooth cap without walls.
+   */
+  ST_CLASS_BUMP = 10,
+  /**
+   * A bevelled edge of the part.
+   */
+  ST_CLASS_CHAMFER = 11,
+  /**
+   * A rounded edge of the part.
+   */
+  ST_CLASS_FILLET = 12,
+  /**
+   * Anything else (also what an absent class is written as, with `*known` false).
+   */
+  ST_CLASS_OTHER = 13,
+} st_feature_class;
+
+/**
+ * A hole's type (report-v1 `hole.type`).
+ */
+typedef enum {
+  /**
+   * One diameter.
+   */
+  ST_HOLE_SIMPLE = 0,
+  /**
+   * Under a wider flat-bottomed hole (the counterbore, its parent).
+   */
+  ST_HOLE_COUNTERBORE = 1,
+  /**
+   * With a conical rim chamfer.
+   */
+  ST_HOLE_COUNTERSINK = 2,
+  /**
+   * Under a wider hole whose floor is a cone down to it.
+   */
+  ST_HOLE_COUNTERDRILL = 3,
+} st_hole_type;
+
+/**
+ * How a hole ends (report-v1 `hole.bottom`).
+ */
+typedef enum {
+  /**
+   * A flat floor.
+   */
+  ST_BOTTOM_FLAT = 0,
+  /**
+   * A drill point (its angle from [`st_report_feature_hole_tip_angle`]).
+   */
+  ST_BOTTOM_CONE = 1,
+  /**
+   * Open on both ends.
+   */
+  ST_BOTTOM_THROUGH = 2,
+} st_hole_bottom;
+
+/**
+ * How the stock is made (report-v1 `base.kind`).
+ */
+typedef enum {
+  /**
+   * A profile swept along the base's direction (a block, a plate).
+   */
+  ST_BASE_EXTRUSION = 0,
+  /**
+   * A profile turned about the base's direction (a shaft, a flange).
+   */
+  ST_BASE_REVOLUTION = 1,
+  /**
+   * Neither (also what an absent base is written as, with `*known` false).
+   */
+  ST_BASE_OTHER = 2,
+} st_base_kind;
+
+/**
  * When to refine the mesh before the heat stage.
  */
 typedef enum {
@@ -170,6 +303,45 @@ typedef enum {
    */
   ST_METHOD_PAPER = 1,
 } st_method;
+
+/**
+ * The role of a feature's triangles (report-v1 `triangles`), passed as an int to
+ * [`st_report_feature_triangles`] so that a value outside the enum is refused rather than
+ * undefined.
+ */
+typedef enum {
+  /**
+   * The walls between host and floor or tip.
+   */
+  ST_ROLE_WALL = 0,
+  /**
+   * A pocket's floor.
+   */
+  ST_ROLE_FLOOR = 1,
+  /**
+   * A protrusion's tip.
+   */
+  ST_ROLE_CAP = 2,
+  /**
+   * The feature's own fillets and chamfers (an edge treatment's band).
+   */
+  ST_ROLE_BLEND = 3,
+} st_triangle_role;
+
+/**
+ * The role of the stock's triangles (report-v1 `base.triangles`), passed as an int to
+ * [`st_report_base_triangles`].
+ */
+typedef enum {
+  /**
+   * On the stock's sides (parallel to, or around, its direction).
+   */
+  ST_BASE_SIDE = 0,
+  /**
+   * On its two ends (normal to its direction).
+   */
+  ST_BASE_END = 1,
+} st_base_role;
 
 /**
  * A feature index (index-v1) open for writing. Opaque to C; made by [`st_index_open`], freed
@@ -954,6 +1126,257 @@ st_status st_report_feature_blend(const st_report *report,
                                   st_blend_edge *edge,
                                   st_blend_kind *kind,
                                   double *size);
+
+/**
+ * Feature `i`'s machining class (report-v1 `class`): `*known` true with the class, or false
+ * (and `ST_CLASS_OTHER`) when the report gives none.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `feature_class` and `known` are NULL or writable.
+ */
+st_status st_report_feature_class(const st_report *report,
+                                  size_t i,
+                                  st_feature_class *feature_class,
+                                  bool *known);
+
+/**
+ * The report's name of feature `i`'s class ("hole", "slot", "boss", ...), owned by the
+ * report; NULL when the report gives no class, or when `i` is out of range (then with a last
+ * error).
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_feature_class_name(const st_report *report, size_t i);
+
+/**
+ * For slots and steps: how many ends of feature `i`'s length break out through the stock
+ * (2 through, 1 or 0 blind), with `*known` true; `*known` false and `*open_ends` 0 when the
+ * report does not say.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `open_ends` and `known` are NULL or writable.
+ */
+st_status st_report_feature_open_ends(const st_report *report,
+                                      size_t i,
+                                      uint32_t *open_ends,
+                                      bool *known);
+
+/**
+ * Feature `i`'s hole measures (report-v1 `hole`, on the innermost hole of a compound hole):
+ * its type, how it ends, its own diameter and its depth from its host (in the report's
+ * units), with `*known` true; `*known` false, the enums at their first value and the numbers
+ * 0 for a feature that is no hole.
+ *
+ * # Safety
+ * `report` is NULL or a live report; the out pointers are NULL or writable.
+ */
+st_status st_report_feature_hole(const st_report *report,
+                                 size_t i,
+                                 st_hole_type *hole_type,
+                                 st_hole_bottom *bottom,
+                                 double *diameter,
+                                 double *depth,
+                                 bool *known);
+
+/**
+ * The report's name of feature `i`'s hole type ("simple", "counterbore", "countersink",
+ * "counterdrill"), owned by the report; NULL for a feature that is no hole, or when `i` is
+ * out of range (then with a last error).
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_feature_hole_type_name(const st_report *report, size_t i);
+
+/**
+ * The included angle of feature `i`'s drill point, in degrees, with `*known` true; `*known`
+ * false and `*degrees` 0 when the report gives none (no hole, or no cone bottom).
+ *
+ * # Safety
+ * `report` is NULL or a live report; `degrees` and `known` are NULL or writable.
+ */
+st_status st_report_feature_hole_tip_angle(const st_report *report,
+                                           size_t i,
+                                           double *degrees,
+                                           bool *known);
+
+/**
+ * The counterbore (or counterdrill) that feature `i`'s hole lies under: its diameter and its
+ * depth below the host, in the report's units, with `*known` true; `*known` false and both 0
+ * when there is none.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `diameter`, `depth` and `known` are NULL or writable.
+ */
+st_status st_report_feature_hole_counterbore(const st_report *report,
+                                             size_t i,
+                                             double *diameter,
+                                             double *depth,
+                                             bool *known);
+
+/**
+ * Feature `i`'s countersink: its diameter at the host (report's units) and its included
+ * angle (degrees, 90 for a 45-degree chamfer), with `*known` true; `*known` false and both 0
+ * when there is none.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `diameter`, `angle_deg` and `known` are NULL or
+ * writable.
+ */
+st_status st_report_feature_hole_countersink(const st_report *report,
+                                             size_t i,
+                                             double *diameter,
+                                             double *angle_deg,
+                                             bool *known);
+
+/**
+ * The standard size feature `i`'s hole matches within the mesh's measuring error, in words
+ * ("M6 clearance (medium)", "M8 tap drill"), owned by the report; NULL when it matches none,
+ * is no hole, or `i` is out of range (then with a last error).
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_feature_hole_standard(const st_report *report, size_t i);
+
+/**
+ * For the kinds chamfer and fillet: the edge treatment's size (chamfer leg or fillet radius)
+ * and its length along the edge, in the report's units, and the angle between the two faces
+ * it joins, in degrees, with `*known` true; `*known` false and all 0 for other features.
+ *
+ * # Safety
+ * `report` is NULL or a live report; the out pointers are NULL or writable.
+ */
+st_status st_report_feature_edge_blend(const st_report *report,
+                                       size_t i,
+                                       double *size,
+                                       double *length,
+                                       double *angle_deg,
+                                       bool *known);
+
+/**
+ * Number of feature `i`'s input triangles in `role` (an [`st_triangle_role`] value); 0 also
+ * when the report gives no triangles for it.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `n` is NULL or writable.
+ */
+st_status st_report_feature_triangle_count(const st_report *report,
+                                           size_t i,
+                                           int32_t role,
+                                           size_t *n);
+
+/**
+ * Feature `i`'s input triangles in `role` (an [`st_triangle_role`] value), ascending indices
+ * in the input's triangle order: writes the array (owned by the report) to `*triangles` and
+ * its length to `*n`. `*triangles` is NULL (and `*n` 0) when the report gives no triangles
+ * for the feature, non-NULL when it does, even for an empty role.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `triangles` and `n` are NULL or writable.
+ */
+st_status st_report_feature_triangles(const st_report *report,
+                                      size_t i,
+                                      int32_t role,
+                                      const uint32_t **triangles,
+                                      size_t *n);
+
+/**
+ * The stock the features are cut from or stand on (report-v1 `base`): its kind, its unit
+ * direction (extrusion direction or turning axis) written to `direction[0..3]`, and its
+ * extent along it (report's units), with `*known` true; `*known` false, `ST_BASE_OTHER`,
+ * direction and height 0 when the report has no base.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `direction` is NULL or writable for 3 doubles; `kind`,
+ * `height` and `known` are NULL or writable.
+ */
+st_status st_report_base(const st_report *report,
+                         st_base_kind *kind,
+                         double *direction,
+                         double *height,
+                         bool *known);
+
+/**
+ * The report's name of the base's kind ("extrusion", "revolution", "other"), owned by the
+ * report; NULL when the report has no base.
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_base_kind_name(const st_report *report);
+
+/**
+ * Shape of the base's cross-section normal to its direction ("rectangle", "circle", ...,
+ * as for features), owned by the report; NULL when the report has no base.
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_base_shape(const st_report *report);
+
+/**
+ * Area of the base's cross-section (the features filled back in), in squared report units,
+ * with `*known` true; `*known` false and `*area` 0 when the report has no base.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `area` and `known` are NULL or writable.
+ */
+st_status st_report_base_area(const st_report *report, double *area, bool *known);
+
+/**
+ * Number of the base's input triangles in `role` (an [`st_base_role`] value); 0 also when
+ * the report has no base.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `n` is NULL or writable.
+ */
+st_status st_report_base_triangle_count(const st_report *report, int32_t role, size_t *n);
+
+/**
+ * The base's input triangles in `role` (an [`st_base_role`] value), ascending: writes the
+ * array (owned by the report) to `*triangles` and its length to `*n`; `*triangles` NULL and
+ * `*n` 0 when the report has no base.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `triangles` and `n` are NULL or writable.
+ */
+st_status st_report_base_triangles(const st_report *report,
+                                   int32_t role,
+                                   const uint32_t **triangles,
+                                   size_t *n);
+
+/**
+ * Number of patterns of repeating features (report-v1 `patterns`; 0 when none).
+ *
+ * # Safety
+ * `report` is NULL or a live report; `n` is NULL or writable.
+ */
+st_status st_report_pattern_count(const st_report *report, size_t *n);
+
+/**
+ * Kind of pattern `k` (below [`st_report_pattern_count`]): "linear" or "polar", owned by the
+ * report; NULL when `k` is out of range.
+ *
+ * # Safety
+ * `report` is NULL or a live report.
+ */
+const char *st_report_pattern_kind(const st_report *report, size_t k);
+
+/**
+ * Pattern `k`'s member feature ids, in order along the line or around the circle: writes the
+ * array (owned by the report) to `*features`, its length to `*n`, and the report's `count`
+ * of the pattern to `*count`.
+ *
+ * # Safety
+ * `report` is NULL or a live report; `features`, `n` and `count` are NULL or writable.
+ */
+st_status st_report_pattern_features(const st_report *report,
+                                     size_t k,
+                                     const size_t **features,
+                                     size_t *n,
+                                     size_t *count);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -201,6 +201,8 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                 let want = match f.kind.as_str() {
                     "protrusion" => st_feature_kind::ST_FEATURE_PROTRUSION,
                     "pocket" => st_feature_kind::ST_FEATURE_POCKET,
+                    "chamfer" => st_feature_kind::ST_FEATURE_CHAMFER,
+                    "fillet" => st_feature_kind::ST_FEATURE_FILLET,
                     _ => st_feature_kind::ST_FEATURE_OTHER,
                 };
                 assert_eq!(kind, want);
@@ -351,6 +353,7 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                         format!("st_blend_{:?}", b.kind).to_lowercase()
                     );
                 }
+                machining_fields_agree(r, i, f);
                 for &v in &f.vertices {
                     if expected[v as usize] < 0 {
                         expected[v as usize] = i as i32;
@@ -365,6 +368,7 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
                 assert_eq!(CStr::from_ptr(st_report_warning(r, k)).to_str().unwrap(), w);
             }
             assert!(st_report_warning(r, nw).is_null());
+            base_and_patterns_agree(r, &report);
             // Leftover vertices lie on no feature.
             assert!(report.leftover.iter().all(|&v| labels[v as usize] < 0));
             // One past the end is refused.
@@ -385,6 +389,195 @@ fn every_accessor_agrees_with_the_json_of_the_same_report() {
         cones >= 3,
         "{cones} features on cones: the cone accessors were hardly exercised"
     );
+}
+
+/// The text of a string accessor, `None` for NULL.
+unsafe fn c_str_opt(p: *const c_char) -> Option<String> {
+    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_string())
+}
+
+/// The report's string of a value as the JSON writes it (`"counterbore"`, `"extrusion"`).
+fn json_name<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_value(v)
+        .unwrap()
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+/// The accessors of report-v1's machining fields of feature `i` against the JSON's `f`: what
+/// the JSON gives they give, what it lacks they answer as absent. (Their values with every
+/// field set are the unit tests' of `src/ffi/report.rs`.)
+unsafe fn machining_fields_agree(r: *const st_report, i: usize, f: &shape_terra::report::Feature) {
+    unsafe {
+        let (mut class, mut known) = (st_feature_class::ST_CLASS_OTHER, false);
+        assert_eq!(
+            st_report_feature_class(r, i, &mut class, &mut known),
+            st_status::ST_OK
+        );
+        assert_eq!(known, f.class.is_some());
+        assert_eq!(
+            c_str_opt(st_report_feature_class_name(r, i)).as_deref(),
+            f.class.map(|c| c.as_str())
+        );
+        if let Some(c) = f.class {
+            assert_eq!(
+                format!("{class:?}"),
+                format!("ST_CLASS_{}", c.as_str().to_uppercase())
+            );
+        }
+        let mut ends = u32::MAX;
+        assert_eq!(
+            st_report_feature_open_ends(r, i, &mut ends, &mut known),
+            st_status::ST_OK
+        );
+        assert_eq!(known.then_some(ends), f.open_ends.map(u32::from));
+        let (mut t, mut b) = (st_hole_type::ST_HOLE_SIMPLE, st_hole_bottom::ST_BOTTOM_FLAT);
+        let (mut d, mut h) = (f64::NAN, f64::NAN);
+        assert_eq!(
+            st_report_feature_hole(r, i, &mut t, &mut b, &mut d, &mut h, &mut known),
+            st_status::ST_OK
+        );
+        assert_eq!(known, f.hole.is_some());
+        assert_eq!(
+            c_str_opt(st_report_feature_hole_type_name(r, i)),
+            f.hole.as_ref().map(|h| json_name(&h.hole_type))
+        );
+        assert_eq!(
+            c_str_opt(st_report_feature_hole_standard(r, i)),
+            f.hole.as_ref().and_then(|h| h.standard.clone())
+        );
+        if let Some(hole) = &f.hole {
+            assert!(same_f64(d, hole.diameter) && same_f64(h, hole.depth));
+            assert_eq!(
+                format!("{t:?}"),
+                format!("ST_HOLE_{}", json_name(&hole.hole_type).to_uppercase())
+            );
+            assert_eq!(
+                format!("{b:?}"),
+                format!("ST_BOTTOM_{}", json_name(&hole.bottom).to_uppercase())
+            );
+        }
+        let hole = f.hole.as_ref();
+        assert_eq!(
+            st_report_feature_hole_tip_angle(r, i, &mut d, &mut known),
+            st_status::ST_OK
+        );
+        let want = hole.and_then(|h| h.tip_angle_deg);
+        assert_eq!(known, want.is_some());
+        assert!(same_f64(d, want.unwrap_or(0.0)));
+        assert_eq!(
+            st_report_feature_hole_counterbore(r, i, &mut d, &mut h, &mut known),
+            st_status::ST_OK
+        );
+        let want = hole.and_then(|h| h.counterbore);
+        assert_eq!(known, want.is_some());
+        assert!(want.is_none_or(|c| same_f64(d, c.diameter) && same_f64(h, c.depth)));
+        assert_eq!(
+            st_report_feature_hole_countersink(r, i, &mut d, &mut h, &mut known),
+            st_status::ST_OK
+        );
+        let want = hole.and_then(|h| h.countersink);
+        assert_eq!(known, want.is_some());
+        assert!(want.is_none_or(|c| same_f64(d, c.diameter) && same_f64(h, c.angle_deg)));
+        let mut a = f64::NAN;
+        assert_eq!(
+            st_report_feature_edge_blend(r, i, &mut d, &mut h, &mut a, &mut known),
+            st_status::ST_OK
+        );
+        assert_eq!(known, f.blend.is_some());
+        assert!(f.blend.is_none_or(|e| same_f64(d, e.size)
+            && same_f64(h, e.length)
+            && same_f64(a, e.angle_deg)));
+        for (role, want) in [
+            st_triangle_role::ST_ROLE_WALL,
+            st_triangle_role::ST_ROLE_FLOOR,
+            st_triangle_role::ST_ROLE_CAP,
+            st_triangle_role::ST_ROLE_BLEND,
+        ]
+        .into_iter()
+        .zip(f.triangles.as_ref().map_or([None; 4], |t| {
+            [&t.wall, &t.floor, &t.cap, &t.blend].map(|v| Some(v.as_slice()))
+        })) {
+            let (mut p, mut n) = (ptr::null(), usize::MAX);
+            assert_eq!(
+                st_report_feature_triangles(r, i, role as i32, &mut p, &mut n),
+                st_status::ST_OK
+            );
+            let got = (!p.is_null()).then(|| std::slice::from_raw_parts(p, n));
+            assert_eq!(got, want, "{role:?}");
+            let mut count = usize::MAX;
+            assert_eq!(
+                st_report_feature_triangle_count(r, i, role as i32, &mut count),
+                st_status::ST_OK
+            );
+            assert_eq!(count, want.map_or(0, <[u32]>::len));
+        }
+    }
+}
+
+/// The accessors of the report's base and patterns against the JSON's.
+unsafe fn base_and_patterns_agree(r: *const st_report, report: &Report) {
+    unsafe {
+        let mut kind = st_base_kind::ST_BASE_OTHER;
+        let (mut d, mut h, mut known) = ([f64::NAN; 3], f64::NAN, false);
+        assert_eq!(
+            st_report_base(r, &mut kind, d.as_mut_ptr(), &mut h, &mut known),
+            st_status::ST_OK
+        );
+        let base = report.base.as_ref();
+        assert_eq!(known, base.is_some());
+        assert_eq!(
+            c_str_opt(st_report_base_kind_name(r)),
+            base.map(|b| json_name(&b.kind))
+        );
+        assert_eq!(
+            c_str_opt(st_report_base_shape(r)),
+            base.map(|b| b.cross_section.shape.clone())
+        );
+        if let Some(b) = base {
+            assert!(same3(d, b.direction) && same_f64(h, b.height));
+            assert_eq!(
+                format!("{kind:?}"),
+                format!("ST_BASE_{}", json_name(&b.kind).to_uppercase())
+            );
+        }
+        for (role, want) in [
+            (
+                st_base_role::ST_BASE_SIDE,
+                base.map(|b| &b.triangles.side[..]),
+            ),
+            (
+                st_base_role::ST_BASE_END,
+                base.map(|b| &b.triangles.end[..]),
+            ),
+        ] {
+            let (mut p, mut n) = (ptr::null(), usize::MAX);
+            assert_eq!(
+                st_report_base_triangles(r, role as i32, &mut p, &mut n),
+                st_status::ST_OK
+            );
+            let got = (!p.is_null()).then(|| std::slice::from_raw_parts(p, n));
+            assert_eq!(got, want, "{role:?}");
+        }
+        let mut n = usize::MAX;
+        assert_eq!(st_report_pattern_count(r, &mut n), st_status::ST_OK);
+        assert_eq!(n, report.patterns.len());
+        for (k, pat) in report.patterns.iter().enumerate() {
+            assert_eq!(
+                c_str_opt(st_report_pattern_kind(r, k)).as_deref(),
+                Some(pat.kind.as_str())
+            );
+            let (mut p, mut count) = (ptr::null(), usize::MAX);
+            assert_eq!(
+                st_report_pattern_features(r, k, &mut p, &mut n, &mut count),
+                st_status::ST_OK
+            );
+            assert_eq!(std::slice::from_raw_parts(p, n), &pat.features[..]);
+            assert_eq!(count, pat.count);
+        }
+        assert!(st_report_pattern_kind(r, report.patterns.len()).is_null());
+    }
 }
 
 #[test]
@@ -866,6 +1059,92 @@ fn the_openmesh_harness_gives_the_report_of_the_library_and_of_the_cli() {
         "harness = library = CLI on {} meshes ({with_features} with features)",
         files.len()
     );
+}
+
+/// The machining fields of a report-v1 JSON in the shape `shape-terra-harness --features`
+/// prints them: per feature its id, kind, class, open ends, hole, edge blend and triangles;
+/// the base without its cross-section's dimensions and outline; each pattern's kind, members
+/// and count.
+fn machining_of(report: &Value) -> Value {
+    let keep = |v: &Value, keys: &[&str]| -> Value {
+        let o = v.as_object().unwrap();
+        Value::Object(
+            keys.iter()
+                .filter_map(|k| o.get(*k).map(|x| (k.to_string(), x.clone())))
+                .collect(),
+        )
+    };
+    let features: Vec<Value> = report["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            keep(
+                f,
+                &[
+                    "id",
+                    "kind",
+                    "class",
+                    "open_ends",
+                    "hole",
+                    "blend",
+                    "triangles",
+                ],
+            )
+        })
+        .collect();
+    let mut out = serde_json::json!({ "features": features });
+    if let Some(b) = report.get("base") {
+        let mut b = keep(
+            b,
+            &["kind", "direction", "height", "cross_section", "triangles"],
+        );
+        b["cross_section"] = keep(&b["cross_section"], &["shape", "area"]);
+        out["base"] = b;
+    }
+    let patterns: Vec<Value> =
+        report
+            .get("patterns")
+            .and_then(Value::as_array)
+            .map_or(vec![], |ps| {
+                ps.iter()
+                    .map(|p| keep(p, &["kind", "features", "count"]))
+                    .collect()
+            });
+    out["patterns"] = Value::Array(patterns);
+    out
+}
+
+/// The C++ wrapper reads the machining fields the report's JSON holds, and no others.
+#[test]
+fn the_cpp_wrapper_reads_the_machining_fields_of_the_json() {
+    if skip_cpp() {
+        return;
+    }
+    let p = test_params();
+    let files: Vec<PathBuf> = small_fixtures().into_iter().take(6).collect();
+    assert!(!files.is_empty());
+    for path in &files {
+        let o = run(Command::new(harness())
+            .arg(path)
+            .args(harness_args(&p))
+            .arg("--features"));
+        assert!(
+            o.status.success(),
+            "harness --features on {}: {}",
+            path.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let from_wrapper: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let direct = recognize_file(path, &p, &mut Silent).unwrap();
+        let json: Value = serde_json::from_str(&direct.to_json()).unwrap();
+        assert_eq!(
+            from_wrapper,
+            machining_of(&json),
+            "the wrapper's machining fields differ from the JSON's on {}",
+            path.display()
+        );
+    }
 }
 
 #[test]

@@ -2,7 +2,9 @@
 //! JSON parser.
 
 use super::{Failure, ffi_guard, st_status};
-use crate::report::{Feature, Report};
+use crate::report::{
+    BaseKind, Feature, FeatureClass, FeatureKind, HoleBottom, HoleType, Report, TrianglesByRole,
+};
 use std::ffi::{CString, c_char};
 
 /// A recognition's report. Opaque to C; everything it hands out (JSON text, arrays, strings)
@@ -18,6 +20,18 @@ pub struct st_report {
     /// Host shape names ("" for a feature without a host), one per feature.
     host_names: Vec<CString>,
     warnings: Vec<CString>,
+    /// Class names (report-v1 `class`), one per feature, `None` where the report gives none.
+    class_names: Vec<Option<CString>>,
+    /// Hole type names (report-v1 `hole.type`), one per feature, `None` for a feature without
+    /// `hole`.
+    hole_type_names: Vec<Option<CString>>,
+    /// Hole standard sizes in words (report-v1 `hole.standard`), one per feature.
+    hole_standards: Vec<Option<CString>>,
+    /// The base's kind name and cross-section shape, when the report has a base.
+    base_kind_name: Option<CString>,
+    base_shape: Option<CString>,
+    /// Pattern kind names ("linear", "polar"), one per pattern.
+    pattern_kinds: Vec<CString>,
 }
 
 /// Which edge of a feature a blend treats (report-v1 `blends[].edge`).
@@ -45,7 +59,8 @@ pub enum st_blend_kind {
 }
 
 /// Kind of a feature. Later versions may report kinds this header does not know: they come
-/// as `ST_FEATURE_OTHER`, with their name from [`st_report_feature_kind_name`].
+/// as `ST_FEATURE_OTHER`, with their name from [`st_report_feature_kind_name`]. Kinds are added
+/// at the end, so that a value keeps its number across versions.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum st_feature_kind {
@@ -55,10 +70,130 @@ pub enum st_feature_kind {
     ST_FEATURE_POCKET = 1,
     /// A kind added after this header.
     ST_FEATURE_OTHER = 2,
+    /// A bevelled edge of the part that is no feature's own blend (measures from
+    /// [`st_report_feature_edge_blend`]).
+    ST_FEATURE_CHAMFER = 3,
+    /// A rounded edge of the part that is no feature's own blend.
+    ST_FEATURE_FILLET = 4,
+}
+
+/// What a machinist or a CAM system calls a feature (report-v1 `class`), in the order of
+/// report-v1's list. Later versions may add classes at the end (their name then comes from
+/// [`st_report_feature_class_name`]), so a value keeps its number across versions.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_feature_class {
+    /// A round pocket: straight or tapered walls, blind or through.
+    ST_CLASS_HOLE = 0,
+    /// A closed through pocket that is not round.
+    ST_CLASS_PASSAGE = 1,
+    /// A closed blind pocket that is not round.
+    ST_CLASS_POCKET = 2,
+    /// A channel open through the stock at one or both ends (see
+    /// [`st_report_feature_open_ends`]).
+    ST_CLASS_SLOT = 3,
+    /// Material taken away along an edge of the stock.
+    ST_CLASS_STEP = 4,
+    /// A cut around a turned surface's axis.
+    ST_CLASS_GROOVE = 5,
+    /// A round protrusion.
+    ST_CLASS_BOSS = 6,
+    /// A protrusion that is not round.
+    ST_CLASS_PAD = 7,
+    /// A thin wall.
+    ST_CLASS_RIB = 8,
+    /// A shallow smooth depression without walls.
+    ST_CLASS_DIMPLE = 9,
+    /// A raised smooth cap without walls.
+    ST_CLASS_BUMP = 10,
+    /// A bevelled edge of the part.
+    ST_CLASS_CHAMFER = 11,
+    /// A rounded edge of the part.
+    ST_CLASS_FILLET = 12,
+    /// Anything else (also what an absent class is written as, with `*known` false).
+    ST_CLASS_OTHER = 13,
+}
+
+/// A hole's type (report-v1 `hole.type`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_hole_type {
+    /// One diameter.
+    ST_HOLE_SIMPLE = 0,
+    /// Under a wider flat-bottomed hole (the counterbore, its parent).
+    ST_HOLE_COUNTERBORE = 1,
+    /// With a conical rim chamfer.
+    ST_HOLE_COUNTERSINK = 2,
+    /// Under a wider hole whose floor is a cone down to it.
+    ST_HOLE_COUNTERDRILL = 3,
+}
+
+/// How a hole ends (report-v1 `hole.bottom`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_hole_bottom {
+    /// A flat floor.
+    ST_BOTTOM_FLAT = 0,
+    /// A drill point (its angle from [`st_report_feature_hole_tip_angle`]).
+    ST_BOTTOM_CONE = 1,
+    /// Open on both ends.
+    ST_BOTTOM_THROUGH = 2,
+}
+
+/// The role of a feature's triangles (report-v1 `triangles`), passed as an int to
+/// [`st_report_feature_triangles`] so that a value outside the enum is refused rather than
+/// undefined.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_triangle_role {
+    /// The walls between host and floor or tip.
+    ST_ROLE_WALL = 0,
+    /// A pocket's floor.
+    ST_ROLE_FLOOR = 1,
+    /// A protrusion's tip.
+    ST_ROLE_CAP = 2,
+    /// The feature's own fillets and chamfers (an edge treatment's band).
+    ST_ROLE_BLEND = 3,
+}
+
+/// How the stock is made (report-v1 `base.kind`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_base_kind {
+    /// A profile swept along the base's direction (a block, a plate).
+    ST_BASE_EXTRUSION = 0,
+    /// A profile turned about the base's direction (a shaft, a flange).
+    ST_BASE_REVOLUTION = 1,
+    /// Neither (also what an absent base is written as, with `*known` false).
+    ST_BASE_OTHER = 2,
+}
+
+/// The role of the stock's triangles (report-v1 `base.triangles`), passed as an int to
+/// [`st_report_base_triangles`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum st_base_role {
+    /// On the stock's sides (parallel to, or around, its direction).
+    ST_BASE_SIDE = 0,
+    /// On its two ends (normal to its direction).
+    ST_BASE_END = 1,
 }
 
 fn c_text(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).unwrap_or_default()
+}
+
+/// The report's string of a value whose serde attributes name it (`HoleType`, `HoleBottom`,
+/// `BaseKind` have no `as_str`): the string comes from the one place that writes the JSON, so
+/// the two cannot differ.
+fn report_name<T: serde::Serialize>(value: &T) -> CString {
+    let v = serde_json::to_value(value).expect("a report enum serializes");
+    c_text(v.as_str().unwrap_or_default())
+}
+
+/// A string the report may lack, as C reads it: NULL when absent.
+fn opt_ptr(s: &Option<CString>) -> *const c_char {
+    s.as_ref().map_or(std::ptr::null(), |c| c.as_ptr())
 }
 
 impl st_report {
@@ -99,6 +234,29 @@ impl st_report {
                 .map(|f| c_text(f.host.as_ref().map_or("", |h| h.shape.as_str())))
                 .collect(),
             warnings: report.warnings.iter().map(|w| c_text(w)).collect(),
+            class_names: report
+                .features
+                .iter()
+                .map(|f| f.class.map(|c| c_text(c.as_str())))
+                .collect(),
+            hole_type_names: report
+                .features
+                .iter()
+                .map(|f| f.hole.as_ref().map(|h| report_name(&h.hole_type)))
+                .collect(),
+            hole_standards: report
+                .features
+                .iter()
+                .map(|f| {
+                    f.hole
+                        .as_ref()
+                        .and_then(|h| h.standard.as_deref())
+                        .map(c_text)
+                })
+                .collect(),
+            base_kind_name: report.base.as_ref().map(|b| report_name(&b.kind)),
+            base_shape: report.base.as_ref().map(|b| c_text(&b.cross_section.shape)),
+            pattern_kinds: report.patterns.iter().map(|p| c_text(&p.kind)).collect(),
             report,
             json,
             labels,
@@ -197,10 +355,11 @@ pub unsafe extern "C" fn st_report_feature_kind(
 ) -> st_status {
     ffi_guard!("st_report_feature_kind", [report, kind], {
         let f = unsafe { &*report }.feature("st_report_feature_kind", i)?;
-        let k = match f.kind.as_str() {
-            "protrusion" => st_feature_kind::ST_FEATURE_PROTRUSION,
-            "pocket" => st_feature_kind::ST_FEATURE_POCKET,
-            _ => st_feature_kind::ST_FEATURE_OTHER,
+        let k = match f.kind {
+            FeatureKind::Protrusion => st_feature_kind::ST_FEATURE_PROTRUSION,
+            FeatureKind::Pocket => st_feature_kind::ST_FEATURE_POCKET,
+            FeatureKind::Chamfer => st_feature_kind::ST_FEATURE_CHAMFER,
+            FeatureKind::Fillet => st_feature_kind::ST_FEATURE_FILLET,
         };
         unsafe { *kind = k };
         Ok(st_status::ST_OK)
@@ -651,4 +810,1009 @@ pub unsafe extern "C" fn st_report_feature_blend(
         }
         Ok(st_status::ST_OK)
     })
+}
+
+// ---- Machining class, surfaces and base (report-v1, optional) ----
+//
+// Each of these fields is optional in report-v1: an accessor of a number or an enum says
+// whether the report gives it through `*known` (the value then 0, or the enum's "other"), one
+// of a string answers NULL, one of a list answers a NULL array of length 0. A missing value
+// is not a failure: the status stays `ST_OK`.
+
+impl st_report {
+    fn triangles_of<'a>(
+        &'a self,
+        name: &str,
+        i: usize,
+        role: i32,
+    ) -> Result<Option<&'a [u32]>, Failure> {
+        // The role first: a role outside the enum is wrong whichever feature it names.
+        let pick: fn(&TrianglesByRole) -> &[u32] = match role {
+            0 => |t| &t.wall,
+            1 => |t| &t.floor,
+            2 => |t| &t.cap,
+            3 => |t| &t.blend,
+            other => {
+                return Err(Failure::invalid(format!(
+                    "{name}: {other} is not an st_triangle_role value (0 to 3)"
+                )));
+            }
+        };
+        let f = self.feature(name, i)?;
+        Ok(f.triangles.as_ref().map(pick))
+    }
+
+    fn base_triangles_of(&self, name: &str, role: i32) -> Result<Option<&[u32]>, Failure> {
+        let base = self.report.base.as_ref();
+        match role {
+            0 => Ok(base.map(|b| &b.triangles.side[..])),
+            1 => Ok(base.map(|b| &b.triangles.end[..])),
+            other => Err(Failure::invalid(format!(
+                "{name}: {other} is not an st_base_role value (0 or 1)"
+            ))),
+        }
+    }
+
+    fn pattern(&self, name: &str, k: usize) -> Result<&crate::report::Pattern, Failure> {
+        self.report.patterns.get(k).ok_or_else(|| {
+            Failure::invalid(format!(
+                "{name}: pattern {k} does not exist (the report has {} patterns)",
+                self.report.patterns.len()
+            ))
+        })
+    }
+}
+
+/// Feature `i`'s machining class (report-v1 `class`): `*known` true with the class, or false
+/// (and `ST_CLASS_OTHER`) when the report gives none.
+///
+/// # Safety
+/// `report` is NULL or a live report; `feature_class` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_class(
+    report: *const st_report,
+    i: usize,
+    feature_class: *mut st_feature_class,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_feature_class", [report, feature_class, known], {
+        use st_feature_class as C;
+        let f = unsafe { &*report }.feature("st_report_feature_class", i)?;
+        let c = match f.class {
+            None | Some(FeatureClass::Other) => C::ST_CLASS_OTHER,
+            Some(FeatureClass::Hole) => C::ST_CLASS_HOLE,
+            Some(FeatureClass::Passage) => C::ST_CLASS_PASSAGE,
+            Some(FeatureClass::Pocket) => C::ST_CLASS_POCKET,
+            Some(FeatureClass::Slot) => C::ST_CLASS_SLOT,
+            Some(FeatureClass::Step) => C::ST_CLASS_STEP,
+            Some(FeatureClass::Groove) => C::ST_CLASS_GROOVE,
+            Some(FeatureClass::Boss) => C::ST_CLASS_BOSS,
+            Some(FeatureClass::Pad) => C::ST_CLASS_PAD,
+            Some(FeatureClass::Rib) => C::ST_CLASS_RIB,
+            Some(FeatureClass::Dimple) => C::ST_CLASS_DIMPLE,
+            Some(FeatureClass::Bump) => C::ST_CLASS_BUMP,
+            Some(FeatureClass::Chamfer) => C::ST_CLASS_CHAMFER,
+            Some(FeatureClass::Fillet) => C::ST_CLASS_FILLET,
+        };
+        unsafe {
+            *feature_class = c;
+            *known = f.class.is_some();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The report's name of feature `i`'s class ("hole", "slot", "boss", ...), owned by the
+/// report; NULL when the report gives no class, or when `i` is out of range (then with a last
+/// error).
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_class_name(
+    report: *const st_report,
+    i: usize,
+) -> *const c_char {
+    ffi_guard!("st_report_feature_class_name", [report], {
+        let r = unsafe { &*report };
+        r.feature("st_report_feature_class_name", i)?;
+        Ok(opt_ptr(&r.class_names[i]))
+    })
+}
+
+/// For slots and steps: how many ends of feature `i`'s length break out through the stock
+/// (2 through, 1 or 0 blind), with `*known` true; `*known` false and `*open_ends` 0 when the
+/// report does not say.
+///
+/// # Safety
+/// `report` is NULL or a live report; `open_ends` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_open_ends(
+    report: *const st_report,
+    i: usize,
+    open_ends: *mut u32,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_feature_open_ends", [report, open_ends, known], {
+        let f = unsafe { &*report }.feature("st_report_feature_open_ends", i)?;
+        unsafe {
+            *open_ends = f.open_ends.map_or(0, u32::from);
+            *known = f.open_ends.is_some();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Feature `i`'s hole measures (report-v1 `hole`, on the innermost hole of a compound hole):
+/// its type, how it ends, its own diameter and its depth from its host (in the report's
+/// units), with `*known` true; `*known` false, the enums at their first value and the numbers
+/// 0 for a feature that is no hole.
+///
+/// # Safety
+/// `report` is NULL or a live report; the out pointers are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_hole(
+    report: *const st_report,
+    i: usize,
+    hole_type: *mut st_hole_type,
+    bottom: *mut st_hole_bottom,
+    diameter: *mut f64,
+    depth: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!(
+        "st_report_feature_hole",
+        [report, hole_type, bottom, diameter, depth, known],
+        {
+            let f = unsafe { &*report }.feature("st_report_feature_hole", i)?;
+            let h = f.hole.as_ref();
+            let t = match h.map(|h| h.hole_type) {
+                None | Some(HoleType::Simple) => st_hole_type::ST_HOLE_SIMPLE,
+                Some(HoleType::Counterbore) => st_hole_type::ST_HOLE_COUNTERBORE,
+                Some(HoleType::Countersink) => st_hole_type::ST_HOLE_COUNTERSINK,
+                Some(HoleType::Counterdrill) => st_hole_type::ST_HOLE_COUNTERDRILL,
+            };
+            let b = match h.map(|h| h.bottom) {
+                None | Some(HoleBottom::Flat) => st_hole_bottom::ST_BOTTOM_FLAT,
+                Some(HoleBottom::Cone) => st_hole_bottom::ST_BOTTOM_CONE,
+                Some(HoleBottom::Through) => st_hole_bottom::ST_BOTTOM_THROUGH,
+            };
+            unsafe {
+                *hole_type = t;
+                *bottom = b;
+                *diameter = h.map_or(0.0, |h| h.diameter);
+                *depth = h.map_or(0.0, |h| h.depth);
+                *known = h.is_some();
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
+}
+
+/// The report's name of feature `i`'s hole type ("simple", "counterbore", "countersink",
+/// "counterdrill"), owned by the report; NULL for a feature that is no hole, or when `i` is
+/// out of range (then with a last error).
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_hole_type_name(
+    report: *const st_report,
+    i: usize,
+) -> *const c_char {
+    ffi_guard!("st_report_feature_hole_type_name", [report], {
+        let r = unsafe { &*report };
+        r.feature("st_report_feature_hole_type_name", i)?;
+        Ok(opt_ptr(&r.hole_type_names[i]))
+    })
+}
+
+/// The included angle of feature `i`'s drill point, in degrees, with `*known` true; `*known`
+/// false and `*degrees` 0 when the report gives none (no hole, or no cone bottom).
+///
+/// # Safety
+/// `report` is NULL or a live report; `degrees` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_hole_tip_angle(
+    report: *const st_report,
+    i: usize,
+    degrees: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!(
+        "st_report_feature_hole_tip_angle",
+        [report, degrees, known],
+        {
+            let f = unsafe { &*report }.feature("st_report_feature_hole_tip_angle", i)?;
+            let a = f.hole.as_ref().and_then(|h| h.tip_angle_deg);
+            unsafe {
+                *degrees = a.unwrap_or(0.0);
+                *known = a.is_some();
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
+}
+
+/// The counterbore (or counterdrill) that feature `i`'s hole lies under: its diameter and its
+/// depth below the host, in the report's units, with `*known` true; `*known` false and both 0
+/// when there is none.
+///
+/// # Safety
+/// `report` is NULL or a live report; `diameter`, `depth` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_hole_counterbore(
+    report: *const st_report,
+    i: usize,
+    diameter: *mut f64,
+    depth: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!(
+        "st_report_feature_hole_counterbore",
+        [report, diameter, depth, known],
+        {
+            let f = unsafe { &*report }.feature("st_report_feature_hole_counterbore", i)?;
+            let c = f.hole.as_ref().and_then(|h| h.counterbore);
+            unsafe {
+                *diameter = c.map_or(0.0, |c| c.diameter);
+                *depth = c.map_or(0.0, |c| c.depth);
+                *known = c.is_some();
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
+}
+
+/// Feature `i`'s countersink: its diameter at the host (report's units) and its included
+/// angle (degrees, 90 for a 45-degree chamfer), with `*known` true; `*known` false and both 0
+/// when there is none.
+///
+/// # Safety
+/// `report` is NULL or a live report; `diameter`, `angle_deg` and `known` are NULL or
+/// writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_hole_countersink(
+    report: *const st_report,
+    i: usize,
+    diameter: *mut f64,
+    angle_deg: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!(
+        "st_report_feature_hole_countersink",
+        [report, diameter, angle_deg, known],
+        {
+            let f = unsafe { &*report }.feature("st_report_feature_hole_countersink", i)?;
+            let c = f.hole.as_ref().and_then(|h| h.countersink);
+            unsafe {
+                *diameter = c.map_or(0.0, |c| c.diameter);
+                *angle_deg = c.map_or(0.0, |c| c.angle_deg);
+                *known = c.is_some();
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
+}
+
+/// The standard size feature `i`'s hole matches within the mesh's measuring error, in words
+/// ("M6 clearance (medium)", "M8 tap drill"), owned by the report; NULL when it matches none,
+/// is no hole, or `i` is out of range (then with a last error).
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_hole_standard(
+    report: *const st_report,
+    i: usize,
+) -> *const c_char {
+    ffi_guard!("st_report_feature_hole_standard", [report], {
+        let r = unsafe { &*report };
+        r.feature("st_report_feature_hole_standard", i)?;
+        Ok(opt_ptr(&r.hole_standards[i]))
+    })
+}
+
+/// For the kinds chamfer and fillet: the edge treatment's size (chamfer leg or fillet radius)
+/// and its length along the edge, in the report's units, and the angle between the two faces
+/// it joins, in degrees, with `*known` true; `*known` false and all 0 for other features.
+///
+/// # Safety
+/// `report` is NULL or a live report; the out pointers are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_edge_blend(
+    report: *const st_report,
+    i: usize,
+    size: *mut f64,
+    length: *mut f64,
+    angle_deg: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!(
+        "st_report_feature_edge_blend",
+        [report, size, length, angle_deg, known],
+        {
+            let f = unsafe { &*report }.feature("st_report_feature_edge_blend", i)?;
+            let b = f.blend;
+            unsafe {
+                *size = b.map_or(0.0, |b| b.size);
+                *length = b.map_or(0.0, |b| b.length);
+                *angle_deg = b.map_or(0.0, |b| b.angle_deg);
+                *known = b.is_some();
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
+}
+
+/// Number of feature `i`'s input triangles in `role` (an [`st_triangle_role`] value); 0 also
+/// when the report gives no triangles for it.
+///
+/// # Safety
+/// `report` is NULL or a live report; `n` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_triangle_count(
+    report: *const st_report,
+    i: usize,
+    role: i32,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_feature_triangle_count", [report, n], {
+        let t = unsafe { &*report }.triangles_of("st_report_feature_triangle_count", i, role)?;
+        unsafe { *n = t.map_or(0, <[u32]>::len) };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Feature `i`'s input triangles in `role` (an [`st_triangle_role`] value), ascending indices
+/// in the input's triangle order: writes the array (owned by the report) to `*triangles` and
+/// its length to `*n`. `*triangles` is NULL (and `*n` 0) when the report gives no triangles
+/// for the feature, non-NULL when it does, even for an empty role.
+///
+/// # Safety
+/// `report` is NULL or a live report; `triangles` and `n` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_feature_triangles(
+    report: *const st_report,
+    i: usize,
+    role: i32,
+    triangles: *mut *const u32,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_feature_triangles", [report, triangles, n], {
+        let t = unsafe { &*report }.triangles_of("st_report_feature_triangles", i, role)?;
+        unsafe {
+            *triangles = t.map_or(std::ptr::null(), <[u32]>::as_ptr);
+            *n = t.map_or(0, <[u32]>::len);
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The stock the features are cut from or stand on (report-v1 `base`): its kind, its unit
+/// direction (extrusion direction or turning axis) written to `direction[0..3]`, and its
+/// extent along it (report's units), with `*known` true; `*known` false, `ST_BASE_OTHER`,
+/// direction and height 0 when the report has no base.
+///
+/// # Safety
+/// `report` is NULL or a live report; `direction` is NULL or writable for 3 doubles; `kind`,
+/// `height` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_base(
+    report: *const st_report,
+    kind: *mut st_base_kind,
+    direction: *mut f64,
+    height: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!(
+        "st_report_base",
+        [report, kind, direction, height, known],
+        {
+            let b = unsafe { &*report }.report.base.as_ref();
+            let k = match b.map(|b| b.kind) {
+                Some(BaseKind::Extrusion) => st_base_kind::ST_BASE_EXTRUSION,
+                Some(BaseKind::Revolution) => st_base_kind::ST_BASE_REVOLUTION,
+                None | Some(BaseKind::Other) => st_base_kind::ST_BASE_OTHER,
+            };
+            let d = b.map_or([0.0; 3], |b| b.direction);
+            unsafe {
+                *kind = k;
+                std::ptr::copy_nonoverlapping(d.as_ptr(), direction, 3);
+                *height = b.map_or(0.0, |b| b.height);
+                *known = b.is_some();
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
+}
+
+/// The report's name of the base's kind ("extrusion", "revolution", "other"), owned by the
+/// report; NULL when the report has no base.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_base_kind_name(report: *const st_report) -> *const c_char {
+    ffi_guard!("st_report_base_kind_name", [report], {
+        Ok(opt_ptr(&unsafe { &*report }.base_kind_name))
+    })
+}
+
+/// Shape of the base's cross-section normal to its direction ("rectangle", "circle", ...,
+/// as for features), owned by the report; NULL when the report has no base.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_base_shape(report: *const st_report) -> *const c_char {
+    ffi_guard!("st_report_base_shape", [report], {
+        Ok(opt_ptr(&unsafe { &*report }.base_shape))
+    })
+}
+
+/// Area of the base's cross-section (the features filled back in), in squared report units,
+/// with `*known` true; `*known` false and `*area` 0 when the report has no base.
+///
+/// # Safety
+/// `report` is NULL or a live report; `area` and `known` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_base_area(
+    report: *const st_report,
+    area: *mut f64,
+    known: *mut bool,
+) -> st_status {
+    ffi_guard!("st_report_base_area", [report, area, known], {
+        let b = unsafe { &*report }.report.base.as_ref();
+        unsafe {
+            *area = b.map_or(0.0, |b| b.cross_section.area);
+            *known = b.is_some();
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Number of the base's input triangles in `role` (an [`st_base_role`] value); 0 also when
+/// the report has no base.
+///
+/// # Safety
+/// `report` is NULL or a live report; `n` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_base_triangle_count(
+    report: *const st_report,
+    role: i32,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_base_triangle_count", [report, n], {
+        let t = unsafe { &*report }.base_triangles_of("st_report_base_triangle_count", role)?;
+        unsafe { *n = t.map_or(0, <[u32]>::len) };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// The base's input triangles in `role` (an [`st_base_role`] value), ascending: writes the
+/// array (owned by the report) to `*triangles` and its length to `*n`; `*triangles` NULL and
+/// `*n` 0 when the report has no base.
+///
+/// # Safety
+/// `report` is NULL or a live report; `triangles` and `n` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_base_triangles(
+    report: *const st_report,
+    role: i32,
+    triangles: *mut *const u32,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_base_triangles", [report, triangles, n], {
+        let t = unsafe { &*report }.base_triangles_of("st_report_base_triangles", role)?;
+        unsafe {
+            *triangles = t.map_or(std::ptr::null(), <[u32]>::as_ptr);
+            *n = t.map_or(0, <[u32]>::len);
+        }
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Number of patterns of repeating features (report-v1 `patterns`; 0 when none).
+///
+/// # Safety
+/// `report` is NULL or a live report; `n` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_pattern_count(
+    report: *const st_report,
+    n: *mut usize,
+) -> st_status {
+    ffi_guard!("st_report_pattern_count", [report, n], {
+        unsafe { *n = (*report).report.patterns.len() };
+        Ok(st_status::ST_OK)
+    })
+}
+
+/// Kind of pattern `k` (below [`st_report_pattern_count`]): "linear" or "polar", owned by the
+/// report; NULL when `k` is out of range.
+///
+/// # Safety
+/// `report` is NULL or a live report.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_pattern_kind(
+    report: *const st_report,
+    k: usize,
+) -> *const c_char {
+    ffi_guard!("st_report_pattern_kind", [report], {
+        let r = unsafe { &*report };
+        r.pattern("st_report_pattern_kind", k)?;
+        Ok(r.pattern_kinds[k].as_ptr())
+    })
+}
+
+/// Pattern `k`'s member feature ids, in order along the line or around the circle: writes the
+/// array (owned by the report) to `*features`, its length to `*n`, and the report's `count`
+/// of the pattern to `*count`.
+///
+/// # Safety
+/// `report` is NULL or a live report; `features`, `n` and `count` are NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_pattern_features(
+    report: *const st_report,
+    k: usize,
+    features: *mut *const usize,
+    n: *mut usize,
+    count: *mut usize,
+) -> st_status {
+    ffi_guard!(
+        "st_report_pattern_features",
+        [report, features, n, count],
+        {
+            let p = unsafe { &*report }.pattern("st_report_pattern_features", k)?;
+            unsafe {
+                *features = p.features.as_ptr();
+                *n = p.features.len();
+                *count = p.count;
+            }
+            Ok(st_status::ST_OK)
+        }
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    //! The accessors of report-v1's optional machining fields, on a report that sets every one
+    //! of them (the recognizer does not fill them all yet, so the fixtures cannot show them) and
+    //! on one that sets none.
+    use super::*;
+    use std::ffi::CStr;
+    use std::ptr;
+
+    /// A two-feature report: a counterbored, countersunk through hole (feature 0) and an edge
+    /// chamfer (feature 1), a base and a pattern; every number distinct so that a swapped out
+    /// pointer shows.
+    const FULL: &str = r#"{
+      "schema": "shape-terra/report/v1",
+      "input": {"path": "", "vertices": 10, "faces": 12, "units": "mm"},
+      "params": {}, "leftover": [], "timings_ms": {},
+      "features": [
+        {"id": 0, "kind": "pocket", "through": true, "direction": [0, 0, 1], "height": 20.0,
+         "centroid": [1, 2, 3], "base_point": [1, 2, 13],
+         "cross_section": {"shape": "circle", "area": 28.27, "dimensions": {"radius": 3.0},
+                           "outline": []},
+         "vertices": [0, 1, 2], "confidence": 0.9, "class": "hole",
+         "hole": {"type": "countersink", "diameter": 6.6, "depth": 20.0, "bottom": "cone",
+                  "tip_angle_deg": 118.0,
+                  "counterbore": {"diameter": 11.0, "depth": 6.5},
+                  "countersink": {"diameter": 13.2, "angle_deg": 90.0},
+                  "standard": "M6 clearance (medium)"},
+         "triangles": {"wall": [1, 4, 5], "floor": [], "cap": [7], "blend": [8, 9]}},
+        {"id": 1, "kind": "chamfer", "through": false, "direction": [0.7071, 0, 0.7071],
+         "height": 1.5, "centroid": [0, 0, 0], "base_point": [0, 0, 0],
+         "cross_section": {"shape": "other", "area": 0.0, "dimensions": {}, "outline": []},
+         "vertices": [3, 4], "confidence": 0.8, "class": "slot", "open_ends": 2,
+         "blend": {"size": 1.5, "length": 40.0, "angle_deg": 90.0}}
+      ],
+      "base": {"kind": "extrusion", "direction": [0, 0, 1], "height": 30.0,
+               "cross_section": {"shape": "rectangle", "area": 1200.0,
+                                 "dimensions": {"width": 30.0, "length": 40.0}, "outline": []},
+               "triangles": {"side": [0, 2, 3], "end": [6, 10, 11]}},
+      "patterns": [{"kind": "polar", "features": [1, 0], "count": 2, "angle_deg": 180.0,
+                    "center": [0, 0, 0], "axis": [0, 0, 1], "radius": 10.0}]
+    }"#;
+
+    fn report(json: &str) -> st_report {
+        st_report::new(serde_json::from_str(json).expect("the test report reads")).unwrap()
+    }
+
+    fn text(p: *const c_char) -> Option<String> {
+        (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_string())
+    }
+
+    fn list<T: Copy>(p: *const T, n: usize) -> Option<Vec<T>> {
+        (!p.is_null()).then(|| unsafe { std::slice::from_raw_parts(p, n) }.to_vec())
+    }
+
+    /// The report of [`FULL`] without any of the optional machining fields.
+    fn bare() -> st_report {
+        let mut v: serde_json::Value = serde_json::from_str(FULL).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("base");
+        o.remove("patterns");
+        for f in o["features"].as_array_mut().unwrap() {
+            let f = f.as_object_mut().unwrap();
+            for k in ["class", "open_ends", "hole", "blend", "triangles"] {
+                f.remove(k);
+            }
+        }
+        report(&v.to_string())
+    }
+
+    #[test]
+    fn kinds_and_classes_come_as_enums_and_names() {
+        let r = report(FULL);
+        let r = &r as *const st_report;
+        unsafe {
+            let mut kind = st_feature_kind::ST_FEATURE_OTHER;
+            assert_eq!(st_report_feature_kind(r, 1, &mut kind), st_status::ST_OK);
+            assert_eq!(kind, st_feature_kind::ST_FEATURE_CHAMFER);
+            assert_eq!(text(st_report_feature_kind_name(r, 1)).unwrap(), "chamfer");
+            let (mut class, mut known) = (st_feature_class::ST_CLASS_OTHER, false);
+            assert_eq!(
+                st_report_feature_class(r, 0, &mut class, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((class, known), (st_feature_class::ST_CLASS_HOLE, true));
+            assert_eq!(text(st_report_feature_class_name(r, 0)).unwrap(), "hole");
+            assert_eq!(
+                st_report_feature_class(r, 1, &mut class, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((class, known), (st_feature_class::ST_CLASS_SLOT, true));
+            assert_eq!(text(st_report_feature_class_name(r, 1)).unwrap(), "slot");
+            let (mut ends, mut known) = (u32::MAX, false);
+            assert_eq!(
+                st_report_feature_open_ends(r, 1, &mut ends, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((ends, known), (2, true));
+            assert_eq!(
+                st_report_feature_open_ends(r, 0, &mut ends, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((ends, known), (0, false));
+            assert!(st_report_feature_class_name(r, 2).is_null());
+            assert_eq!(
+                st_report_feature_class(r, 2, &mut class, &mut known),
+                st_status::ST_ERR_INVALID_ARGUMENT
+            );
+        }
+    }
+
+    /// Every class maps to the C enum value of the same name, and the enum's numbers are
+    /// report-v1's order (`FeatureClass::ALL`), which the header promises to keep.
+    #[test]
+    fn every_class_has_its_own_c_value_in_the_order_of_the_spec() {
+        for (n, c) in FeatureClass::ALL.into_iter().enumerate() {
+            let json = FULL.replace(
+                r#""class": "hole""#,
+                &format!(r#""class": "{}""#, c.as_str()),
+            );
+            let r = report(&json);
+            let (mut class, mut known) = (st_feature_class::ST_CLASS_OTHER, false);
+            unsafe {
+                assert_eq!(
+                    st_report_feature_class(&r, 0, &mut class, &mut known),
+                    st_status::ST_OK
+                );
+                assert_eq!(
+                    text(st_report_feature_class_name(&r, 0)).unwrap(),
+                    c.as_str()
+                );
+            }
+            assert!(known);
+            assert_eq!(class as usize, n, "{c:?}");
+            assert_eq!(
+                format!("{class:?}"),
+                format!("ST_CLASS_{}", c.as_str().to_uppercase())
+            );
+        }
+    }
+
+    #[test]
+    fn a_hole_gives_its_type_bottom_measures_counterbore_countersink_and_standard() {
+        let r = report(FULL);
+        let r = &r as *const st_report;
+        unsafe {
+            let (mut t, mut b) = (st_hole_type::ST_HOLE_SIMPLE, st_hole_bottom::ST_BOTTOM_FLAT);
+            let (mut d, mut h, mut known) = (f64::NAN, f64::NAN, false);
+            assert_eq!(
+                st_report_feature_hole(r, 0, &mut t, &mut b, &mut d, &mut h, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!(
+                (t, b, d, h, known),
+                (
+                    st_hole_type::ST_HOLE_COUNTERSINK,
+                    st_hole_bottom::ST_BOTTOM_CONE,
+                    6.6,
+                    20.0,
+                    true
+                )
+            );
+            assert_eq!(
+                text(st_report_feature_hole_type_name(r, 0)).unwrap(),
+                "countersink"
+            );
+            assert_eq!(
+                st_report_feature_hole_tip_angle(r, 0, &mut d, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((d, known), (118.0, true));
+            assert_eq!(
+                st_report_feature_hole_counterbore(r, 0, &mut d, &mut h, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((d, h, known), (11.0, 6.5, true));
+            assert_eq!(
+                st_report_feature_hole_countersink(r, 0, &mut d, &mut h, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((d, h, known), (13.2, 90.0, true));
+            assert_eq!(
+                text(st_report_feature_hole_standard(r, 0)).unwrap(),
+                "M6 clearance (medium)"
+            );
+            // Feature 1 is no hole.
+            assert_eq!(
+                st_report_feature_hole(r, 1, &mut t, &mut b, &mut d, &mut h, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((d, h, known), (0.0, 0.0, false));
+            assert!(st_report_feature_hole_type_name(r, 1).is_null());
+            assert!(st_report_feature_hole_standard(r, 1).is_null());
+            assert_eq!(
+                st_report_feature_hole_counterbore(r, 1, &mut d, &mut h, &mut known),
+                st_status::ST_OK
+            );
+            assert!(!known);
+        }
+    }
+
+    /// Every hole type and bottom of the report maps to its C value and name.
+    #[test]
+    fn every_hole_type_and_bottom_has_its_c_value() {
+        for (name, want) in [
+            ("simple", st_hole_type::ST_HOLE_SIMPLE),
+            ("counterbore", st_hole_type::ST_HOLE_COUNTERBORE),
+            ("countersink", st_hole_type::ST_HOLE_COUNTERSINK),
+            ("counterdrill", st_hole_type::ST_HOLE_COUNTERDRILL),
+        ] {
+            for (bottom, want_b) in [
+                ("flat", st_hole_bottom::ST_BOTTOM_FLAT),
+                ("cone", st_hole_bottom::ST_BOTTOM_CONE),
+                ("through", st_hole_bottom::ST_BOTTOM_THROUGH),
+            ] {
+                let json = FULL
+                    .replace(r#""type": "countersink""#, &format!(r#""type": "{name}""#))
+                    .replace(r#""bottom": "cone""#, &format!(r#""bottom": "{bottom}""#));
+                let r = report(&json);
+                let (mut t, mut b) = (st_hole_type::ST_HOLE_SIMPLE, st_hole_bottom::ST_BOTTOM_FLAT);
+                let (mut d, mut h, mut known) = (0.0, 0.0, false);
+                unsafe {
+                    assert_eq!(
+                        st_report_feature_hole(&r, 0, &mut t, &mut b, &mut d, &mut h, &mut known),
+                        st_status::ST_OK
+                    );
+                    assert_eq!(text(st_report_feature_hole_type_name(&r, 0)).unwrap(), name);
+                }
+                assert_eq!((t, b, known), (want, want_b, true));
+            }
+        }
+    }
+
+    #[test]
+    fn an_edge_blend_and_triangles_by_role() {
+        let r = report(FULL);
+        let r = &r as *const st_report;
+        unsafe {
+            let (mut s, mut l, mut a, mut known) = (f64::NAN, f64::NAN, f64::NAN, false);
+            assert_eq!(
+                st_report_feature_edge_blend(r, 1, &mut s, &mut l, &mut a, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((s, l, a, known), (1.5, 40.0, 90.0, true));
+            assert_eq!(
+                st_report_feature_edge_blend(r, 0, &mut s, &mut l, &mut a, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!((s, l, a, known), (0.0, 0.0, 0.0, false));
+            let want: [&[u32]; 4] = [&[1, 4, 5], &[], &[7], &[8, 9]];
+            for (role, want) in [
+                st_triangle_role::ST_ROLE_WALL,
+                st_triangle_role::ST_ROLE_FLOOR,
+                st_triangle_role::ST_ROLE_CAP,
+                st_triangle_role::ST_ROLE_BLEND,
+            ]
+            .into_iter()
+            .zip(want)
+            {
+                let (mut p, mut n) = (ptr::null(), usize::MAX);
+                assert_eq!(
+                    st_report_feature_triangles(r, 0, role as i32, &mut p, &mut n),
+                    st_status::ST_OK
+                );
+                // Reported, so never NULL, even for the empty floor.
+                assert_eq!(list(p, n).unwrap(), want, "{role:?}");
+                let mut count = usize::MAX;
+                assert_eq!(
+                    st_report_feature_triangle_count(r, 0, role as i32, &mut count),
+                    st_status::ST_OK
+                );
+                assert_eq!(count, want.len());
+                // Feature 1 has no triangles: NULL, 0.
+                assert_eq!(
+                    st_report_feature_triangles(r, 1, role as i32, &mut p, &mut n),
+                    st_status::ST_OK
+                );
+                assert_eq!((p, n), (ptr::null(), 0));
+            }
+            let (mut p, mut n) = (ptr::null(), 0);
+            assert_eq!(
+                st_report_feature_triangles(r, 0, 4, &mut p, &mut n),
+                st_status::ST_ERR_INVALID_ARGUMENT
+            );
+            let message = text(crate::ffi::st_last_error()).unwrap();
+            assert!(
+                message.contains("4 is not an st_triangle_role"),
+                "{message}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_base_and_the_patterns() {
+        let r = report(FULL);
+        let r = &r as *const st_report;
+        unsafe {
+            let mut kind = st_base_kind::ST_BASE_OTHER;
+            let (mut d, mut h, mut known) = ([f64::NAN; 3], f64::NAN, false);
+            assert_eq!(
+                st_report_base(r, &mut kind, d.as_mut_ptr(), &mut h, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!(
+                (kind, d, h, known),
+                (st_base_kind::ST_BASE_EXTRUSION, [0.0, 0.0, 1.0], 30.0, true)
+            );
+            assert_eq!(text(st_report_base_kind_name(r)).unwrap(), "extrusion");
+            assert_eq!(text(st_report_base_shape(r)).unwrap(), "rectangle");
+            assert_eq!(st_report_base_area(r, &mut h, &mut known), st_status::ST_OK);
+            assert_eq!((h, known), (1200.0, true));
+            for (role, want) in [
+                (st_base_role::ST_BASE_SIDE, [0u32, 2, 3]),
+                (st_base_role::ST_BASE_END, [6, 10, 11]),
+            ] {
+                let (mut p, mut n) = (ptr::null(), 0);
+                assert_eq!(
+                    st_report_base_triangles(r, role as i32, &mut p, &mut n),
+                    st_status::ST_OK
+                );
+                assert_eq!(list(p, n).unwrap(), want);
+                let mut count = 0;
+                assert_eq!(
+                    st_report_base_triangle_count(r, role as i32, &mut count),
+                    st_status::ST_OK
+                );
+                assert_eq!(count, 3);
+            }
+            let (mut p, mut n) = (ptr::null(), 0);
+            assert_eq!(
+                st_report_base_triangles(r, 2, &mut p, &mut n),
+                st_status::ST_ERR_INVALID_ARGUMENT
+            );
+            let mut n = 0;
+            assert_eq!(st_report_pattern_count(r, &mut n), st_status::ST_OK);
+            assert_eq!(n, 1);
+            assert_eq!(text(st_report_pattern_kind(r, 0)).unwrap(), "polar");
+            let (mut p, mut count) = (ptr::null(), 0);
+            assert_eq!(
+                st_report_pattern_features(r, 0, &mut p, &mut n, &mut count),
+                st_status::ST_OK
+            );
+            assert_eq!((list(p, n).unwrap(), count), (vec![1, 0], 2));
+            assert!(st_report_pattern_kind(r, 1).is_null());
+            assert_eq!(
+                st_report_pattern_features(r, 1, &mut p, &mut n, &mut count),
+                st_status::ST_ERR_INVALID_ARGUMENT
+            );
+        }
+    }
+
+    /// Without the optional fields every accessor answers "absent", with status `ST_OK`.
+    #[test]
+    fn absent_fields_read_as_absent_not_as_failures() {
+        let r = bare();
+        let r = &r as *const st_report;
+        unsafe {
+            for i in 0..2 {
+                let (mut class, mut known) = (st_feature_class::ST_CLASS_HOLE, true);
+                assert_eq!(
+                    st_report_feature_class(r, i, &mut class, &mut known),
+                    st_status::ST_OK
+                );
+                assert_eq!((class, known), (st_feature_class::ST_CLASS_OTHER, false));
+                assert!(st_report_feature_class_name(r, i).is_null());
+                let (mut ends, mut known) = (7, true);
+                assert_eq!(
+                    st_report_feature_open_ends(r, i, &mut ends, &mut known),
+                    st_status::ST_OK
+                );
+                assert_eq!((ends, known), (0, false));
+                let (mut t, mut b) = (
+                    st_hole_type::ST_HOLE_COUNTERDRILL,
+                    st_hole_bottom::ST_BOTTOM_THROUGH,
+                );
+                let (mut d, mut h, mut known) = (1.0, 1.0, true);
+                assert_eq!(
+                    st_report_feature_hole(r, i, &mut t, &mut b, &mut d, &mut h, &mut known),
+                    st_status::ST_OK
+                );
+                assert_eq!(
+                    (t, b, d, h, known),
+                    (
+                        st_hole_type::ST_HOLE_SIMPLE,
+                        st_hole_bottom::ST_BOTTOM_FLAT,
+                        0.0,
+                        0.0,
+                        false
+                    )
+                );
+                let mut a = 1.0;
+                for get in [
+                    st_report_feature_hole_counterbore,
+                    st_report_feature_hole_countersink,
+                ] {
+                    known = true;
+                    assert_eq!(get(r, i, &mut d, &mut h, &mut known), st_status::ST_OK);
+                    assert!(!known);
+                }
+                known = true;
+                assert_eq!(
+                    st_report_feature_hole_tip_angle(r, i, &mut d, &mut known),
+                    st_status::ST_OK
+                );
+                assert!(!known);
+                known = true;
+                assert_eq!(
+                    st_report_feature_edge_blend(r, i, &mut d, &mut h, &mut a, &mut known),
+                    st_status::ST_OK
+                );
+                assert!(!known);
+                for role in 0..4 {
+                    let (mut p, mut n) = (ptr::dangling(), 9);
+                    assert_eq!(
+                        st_report_feature_triangles(r, i, role, &mut p, &mut n),
+                        st_status::ST_OK
+                    );
+                    assert_eq!((p, n), (ptr::null(), 0));
+                }
+            }
+            let mut kind = st_base_kind::ST_BASE_EXTRUSION;
+            let (mut d, mut h, mut known) = ([1.0; 3], 1.0, true);
+            assert_eq!(
+                st_report_base(r, &mut kind, d.as_mut_ptr(), &mut h, &mut known),
+                st_status::ST_OK
+            );
+            assert_eq!(
+                (kind, d, h, known),
+                (st_base_kind::ST_BASE_OTHER, [0.0; 3], 0.0, false)
+            );
+            assert!(st_report_base_kind_name(r).is_null());
+            assert!(st_report_base_shape(r).is_null());
+            let (mut p, mut n) = (ptr::dangling(), 9);
+            assert_eq!(
+                st_report_base_triangles(r, 1, &mut p, &mut n),
+                st_status::ST_OK
+            );
+            assert_eq!((p, n), (ptr::null(), 0));
+            assert_eq!(st_report_pattern_count(r, &mut n), st_status::ST_OK);
+            assert_eq!(n, 0);
+        }
+    }
 }
