@@ -851,3 +851,159 @@ fn the_batch_abi_refuses_bad_arguments_with_a_message() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A report of `features` (JSON objects holding at least what varies: kind, class, open
+/// ends, hole), each with the same made-up measures.
+fn hand_made_report(features: &[serde_json::Value]) -> shape_terra::Report {
+    let features: Vec<serde_json::Value> = features
+        .iter()
+        .enumerate()
+        .map(|(i, extra)| {
+            let mut f = serde_json::json!({
+                "id": i, "kind": "pocket", "through": false, "direction": [0, 0, 1],
+                "height": 5.0, "centroid": [0, 0, 0], "base_point": [0, 0, 0],
+                "cross_section": {"shape": "rectangle", "area": 40.0,
+                                  "dimensions": {"width": 4.0, "length": 10.0}, "outline": []},
+                "vertices": [0, 1, 2], "confidence": 0.9
+            });
+            for (k, v) in extra.as_object().unwrap() {
+                f[k] = v.clone();
+            }
+            f
+        })
+        .collect();
+    serde_json::from_value(serde_json::json!({
+        "schema": "shape-terra/report/v1",
+        "input": {"path": "", "vertices": 3, "faces": 1, "units": "mm"},
+        "params": {}, "leftover": [], "timings_ms": {}, "features": features
+    }))
+    .unwrap()
+}
+
+/// `find --class` and `--open-ends` on an index holding reports with classes (written through
+/// the library's index API: the recognizer does not set classes on the fixtures yet).
+#[test]
+fn find_selects_by_class_and_open_ends() {
+    use shape_terra::index::{Outcome, PartRow, insert_part, open_write};
+    let dir = scratch("find_class");
+    let db = dir.join("index.db");
+    let mut conn = open_write(&db).unwrap();
+    let parts = [
+        (
+            "a.stl",
+            vec![
+                serde_json::json!({"class": "slot", "open_ends": 2}),
+                serde_json::json!({"class": "hole", "through": true,
+                    "hole": {"type": "counterbore", "diameter": 6.0, "depth": 5.0,
+                             "bottom": "through"}}),
+            ],
+        ),
+        (
+            "b.stl",
+            vec![
+                serde_json::json!({"class": "slot", "open_ends": 1}),
+                serde_json::json!({"kind": "protrusion"}),
+            ],
+        ),
+    ];
+    for (k, (path, features)) in parts.iter().enumerate() {
+        let row = PartRow {
+            path: path.to_string(),
+            sha256: format!("{k}").repeat(64),
+            seconds: 0.0,
+            outcome: Outcome::Ok(Box::new(hand_made_report(features))),
+        };
+        assert!(insert_part(&mut conn, &row).unwrap());
+    }
+    drop(conn);
+    let found = |args: &[&str]| -> Vec<(String, i64)> {
+        let mut all = vec!["find", p(&db), "--json"];
+        all.extend(args);
+        let v: serde_json::Value = serde_json::from_str(&ok(run(&all))).unwrap();
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|f| {
+                (
+                    f["path"].as_str().unwrap().to_string(),
+                    f["feature"].as_i64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let slots = found(&["--class", "slot"]);
+    assert_eq!(slots, [("a.stl".into(), 0), ("b.stl".into(), 0)]);
+    assert_eq!(
+        found(&["--class", "slot", "--open-ends", "2"]),
+        [("a.stl".into(), 0)]
+    );
+    assert_eq!(found(&["--open-ends", "1"]), [("b.stl".into(), 0)]);
+    assert_eq!(found(&["--class", "hole"]), [("a.stl".into(), 1)]);
+    assert!(found(&["--class", "boss"]).is_empty());
+    // The JSON carries the new columns, NULL where the report had none.
+    let all: serde_json::Value =
+        serde_json::from_str(&ok(run(&["find", p(&db), "--json"]))).unwrap();
+    let hole = &all[1];
+    assert_eq!(
+        (&hole["class"], &hole["hole_type"], &hole["open_ends"]),
+        (
+            &serde_json::json!("hole"),
+            &serde_json::json!("counterbore"),
+            &serde_json::Value::Null
+        )
+    );
+    assert_eq!(all[3]["class"], serde_json::Value::Null);
+    // The table shows the hole's type next to its class.
+    let table = ok(run(&["find", p(&db), "--class", "hole"]));
+    assert!(table.lines().next().unwrap().contains("class"), "{table}");
+    assert!(table.contains("hole (counterbore)"), "{table}");
+    // A name that is no class is refused with the list of classes.
+    let o = run(&["find", p(&db), "--class", "holes"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("\"holes\" is not a class")
+            && err.contains("passage")
+            && err.contains("fillet"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// An index written before the machining columns, never reopened for writing, is still
+/// queried: its features have no class.
+#[test]
+fn find_reads_an_index_from_before_the_class_columns() {
+    let dir = scratch("find_old");
+    let db = dir.join("old.db");
+    Connection::open(&db)
+        .unwrap()
+        .execute_batch(
+            "CREATE TABLE parts (id INTEGER PRIMARY KEY, path TEXT NOT NULL,
+               sha256 TEXT NOT NULL UNIQUE, status TEXT NOT NULL, error TEXT, vertices INTEGER,
+               faces INTEGER, units TEXT, features INTEGER, seconds REAL, report TEXT);
+             CREATE TABLE features (part_id INTEGER NOT NULL REFERENCES parts(id),
+               feature INTEGER NOT NULL, kind TEXT NOT NULL, through INTEGER NOT NULL,
+               dx REAL, dy REAL, dz REAL, height REAL, shape TEXT, area REAL, dimensions TEXT,
+               confidence REAL, PRIMARY KEY (part_id, feature));
+             INSERT INTO parts (path, sha256, status, features) VALUES ('old.stl', 'aa', 'ok', 1);
+             INSERT INTO features (part_id, feature, kind, through, dx, dy, dz, height, shape,
+               area, dimensions, confidence)
+               VALUES (1, 0, 'pocket', 1, 0, 0, 1, 8, 'circle', 28.3, '{\"radius\": 3}', 0.9);",
+        )
+        .unwrap();
+    let all: serde_json::Value =
+        serde_json::from_str(&ok(run(&["find", p(&db), "--json"]))).unwrap();
+    assert_eq!(all.as_array().unwrap().len(), 1);
+    assert_eq!(all[0]["class"], serde_json::Value::Null);
+    let holes: serde_json::Value =
+        serde_json::from_str(&ok(run(&["find", p(&db), "--class", "hole", "--json"]))).unwrap();
+    assert_eq!(holes, serde_json::json!([]));
+    // find opened it read-only: the columns were not added.
+    let cols = count(
+        &db,
+        "SELECT count(*) FROM pragma_table_info('features') WHERE name = 'class'",
+    );
+    assert_eq!(cols, 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -15,7 +15,8 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Duration;
 
-/// The schema of index-v1, exactly as the spec gives it.
+/// The schema of index-v1 as the spec gives it, with the columns added since (the spec allows
+/// adding columns; [`ADDED_FEATURE_COLUMNS`]).
 pub const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS parts (
   id        INTEGER PRIMARY KEY,
@@ -40,11 +41,26 @@ CREATE TABLE IF NOT EXISTS features (
   area      REAL,
   dimensions TEXT,
   confidence REAL,
+  class     TEXT,
+  open_ends INTEGER,
+  hole_type TEXT,
   PRIMARY KEY (part_id, feature)
 );
 ";
 
-/// The columns each table must have (an older or foreign database is refused, not altered).
+/// Columns of `features` added after index-v1's first schema, with their SQL type: report-v1's
+/// machining fields (`class`, `open_ends`, `hole.type`), NULL where the report lacks them. A
+/// database written before them still opens: [`open_write`] adds them (its old rows NULL,
+/// which is what their reports, written before these fields existed, hold), and a reader
+/// asks [`has_machining_columns`] before using them.
+pub const ADDED_FEATURE_COLUMNS: [(&str, &str); 3] = [
+    ("class", "TEXT"),
+    ("open_ends", "INTEGER"),
+    ("hole_type", "TEXT"),
+];
+
+/// The columns each table must have (a foreign database is refused, not altered; the
+/// columns added since, [`ADDED_FEATURE_COLUMNS`], are not required).
 const PARTS_COLUMNS: [&str; 11] = [
     "id", "path", "sha256", "status", "error", "vertices", "faces", "units", "features", "seconds",
     "report",
@@ -90,7 +106,34 @@ pub fn open_write(path: &Path) -> Result<Connection, Error> {
         .map_err(|e| db_error(path, e))?;
     conn.execute_batch(SCHEMA).map_err(|e| db_error(path, e))?;
     check_columns(&conn, path)?;
+    let have = columns(&conn, path, "features")?;
+    for (name, ty) in ADDED_FEATURE_COLUMNS {
+        if !have.iter().any(|h| h == name) {
+            conn.execute_batch(&format!("ALTER TABLE features ADD COLUMN {name} {ty}"))
+                .map_err(|e| db_error(path, e))?;
+        }
+    }
     Ok(conn)
+}
+
+/// Whether the index's `features` table has the columns added for report-v1's machining
+/// fields ([`ADDED_FEATURE_COLUMNS`]): false for a database written before them and opened
+/// read-only since, whose features then have no class, open ends or hole type.
+pub fn has_machining_columns(conn: &Connection, path: &Path) -> Result<bool, Error> {
+    let have = columns(conn, path, "features")?;
+    Ok(ADDED_FEATURE_COLUMNS
+        .iter()
+        .all(|(name, _)| have.iter().any(|h| h == name)))
+}
+
+/// The column names of `table` (empty when there is no such table).
+fn columns(conn: &Connection, path: &Path, table: &str) -> Result<Vec<String>, Error> {
+    let mut stmt = conn
+        .prepare(&format!("SELECT name FROM pragma_table_info('{table}')"))
+        .map_err(|e| db_error(path, e))?;
+    stmt.query_map([], |r| r.get(0))
+        .and_then(|rows| rows.collect())
+        .map_err(|e| db_error(path, e))
 }
 
 /// Opens an existing index for reading.
@@ -113,13 +156,7 @@ fn check_columns(conn: &Connection, path: &Path) -> Result<(), Error> {
         ("parts", &PARTS_COLUMNS[..]),
         ("features", &FEATURES_COLUMNS[..]),
     ] {
-        let mut stmt = conn
-            .prepare(&format!("SELECT name FROM pragma_table_info('{table}')"))
-            .map_err(|e| db_error(path, e))?;
-        let have: Vec<String> = stmt
-            .query_map([], |r| r.get(0))
-            .and_then(|rows| rows.collect())
-            .map_err(|e| db_error(path, e))?;
+        let have = columns(conn, path, table)?;
         if have.is_empty() {
             return Err(db_error(
                 path,
@@ -266,11 +303,19 @@ pub fn insert_part(conn: &mut Connection, row: &PartRow) -> rusqlite::Result<boo
     if let Outcome::Ok(report) = &row.outcome {
         let part_id = tx.last_insert_rowid();
         let mut stmt = tx.prepare(
-            "INSERT INTO features (part_id, feature, kind, through, dx, dy, dz, height, shape, area, dimensions, confidence)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)",
+            "INSERT INTO features (part_id, feature, kind, through, dx, dy, dz, height, shape, area, dimensions, confidence,
+                                   class, open_ends, hole_type)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)",
         )?;
         for f in &report.features {
             let dims = serde_json::to_string(&f.cross_section.dimensions).unwrap_or_default();
+            // The hole type as the report writes it (serde names it, nowhere else).
+            let hole_type = f.hole.as_ref().map(|h| {
+                serde_json::to_value(h.hole_type)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string))
+                    .unwrap_or_default()
+            });
             stmt.execute(params![
                 part_id,
                 f.id as i64,
@@ -283,7 +328,10 @@ pub fn insert_part(conn: &mut Connection, row: &PartRow) -> rusqlite::Result<boo
                 f.cross_section.shape,
                 f.cross_section.area,
                 dims,
-                f.confidence
+                f.confidence,
+                f.class.map(|c| c.as_str()),
+                f.open_ends.map(i64::from),
+                hole_type
             ])?;
         }
         drop(stmt);
@@ -332,4 +380,115 @@ pub fn indexed_params(
             .ok()
             .and_then(|v| v.get("params").and_then(|p| p.as_object().cloned()))
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first index-v1 schema, before the machining columns.
+    const FIRST_SCHEMA: &str = "
+    CREATE TABLE parts (id INTEGER PRIMARY KEY, path TEXT NOT NULL, sha256 TEXT NOT NULL UNIQUE,
+      status TEXT NOT NULL, error TEXT, vertices INTEGER, faces INTEGER, units TEXT,
+      features INTEGER, seconds REAL, report TEXT);
+    CREATE TABLE features (part_id INTEGER NOT NULL REFERENCES parts(id),
+      feature INTEGER NOT NULL, kind TEXT NOT NULL, through INTEGER NOT NULL,
+      dx REAL, dy REAL, dz REAL, height REAL, shape TEXT, area REAL, dimensions TEXT,
+      confidence REAL, PRIMARY KEY (part_id, feature));
+    INSERT INTO parts (path, sha256, status) VALUES ('old.stl', 'aa', 'ok');
+    INSERT INTO features (part_id, feature, kind, through) VALUES (1, 0, 'pocket', 1);
+    ";
+
+    /// A one-feature report whose feature is a counterbored hole, class and open ends set.
+    fn report_with_class() -> Report {
+        serde_json::from_value(serde_json::json!({
+            "schema": "shape-terra/report/v1",
+            "input": {"path": "new.stl", "vertices": 3, "faces": 1, "units": "mm"},
+            "params": {}, "leftover": [], "timings_ms": {},
+            "features": [{
+                "id": 0, "kind": "pocket", "through": true, "direction": [0, 0, 1],
+                "height": 8.0, "centroid": [0, 0, 0], "base_point": [0, 0, 0],
+                "cross_section": {"shape": "circle", "area": 28.3,
+                                  "dimensions": {"radius": 3.0}, "outline": []},
+                "vertices": [0, 1, 2], "confidence": 0.9, "class": "hole", "open_ends": 2,
+                "hole": {"type": "counterbore", "diameter": 6.0, "depth": 8.0,
+                         "bottom": "through"}
+            }]
+        }))
+        .unwrap()
+    }
+
+    fn row(report: Report) -> PartRow {
+        PartRow {
+            path: "new.stl".into(),
+            sha256: "b".repeat(64),
+            seconds: 0.1,
+            outcome: Outcome::Ok(Box::new(report)),
+        }
+    }
+
+    #[test]
+    fn an_index_without_the_machining_columns_opens_and_gains_them_on_writing() {
+        let dir = std::env::temp_dir().join(format!("st-index-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("old.db");
+        let _ = std::fs::remove_file(&path);
+        Connection::open(&path)
+            .unwrap()
+            .execute_batch(FIRST_SCHEMA)
+            .unwrap();
+        // Read-only, it is not altered and says it lacks the columns.
+        let conn = open_read(&path).unwrap();
+        assert!(!has_machining_columns(&conn, &path).unwrap());
+        drop(conn);
+        let mut conn = open_write(&path).unwrap();
+        assert!(has_machining_columns(&conn, &path).unwrap());
+        assert!(insert_part(&mut conn, &row(report_with_class())).unwrap());
+        /// A feature row's path, class, open ends and hole type.
+        type Row = (String, Option<String>, Option<i64>, Option<String>);
+        let rows: Vec<Row> = conn
+            .prepare(
+                "SELECT p.path, f.class, f.open_ends, f.hole_type FROM features f
+                 JOIN parts p ON p.id = f.part_id ORDER BY p.id",
+            )
+            .unwrap()
+            .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+            .unwrap()
+            .collect::<Result<_, _>>()
+            .unwrap();
+        assert_eq!(
+            rows,
+            vec![
+                ("old.stl".into(), None, None, None),
+                (
+                    "new.stl".into(),
+                    Some("hole".into()),
+                    Some(2),
+                    Some("counterbore".into())
+                ),
+            ]
+        );
+        drop(conn);
+        // Opening again adds nothing twice.
+        assert!(open_write(&path).is_ok());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_feature_without_the_machining_fields_gets_nulls() {
+        let conn_path = Path::new(":memory:");
+        let mut conn = open_write(conn_path).unwrap();
+        let mut r = report_with_class();
+        let f = &mut r.features[0];
+        (f.class, f.open_ends, f.hole) = (None, None, None);
+        assert!(insert_part(&mut conn, &row(r)).unwrap());
+        let got: (Option<String>, Option<i64>, Option<String>) = conn
+            .query_row(
+                "SELECT class, open_ends, hole_type FROM features",
+                [],
+                |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+            )
+            .unwrap();
+        assert_eq!(got, (None, None, None));
+    }
 }

@@ -5,8 +5,17 @@
 use crate::common::db_error;
 use crate::common::{CliError, print_stdout};
 use rusqlite::types::Value;
-use shape_terra::index::db::open_read;
+use shape_terra::index::db::{has_machining_columns, open_read};
+use shape_terra::report::FeatureClass;
 use std::path::PathBuf;
+
+/// A `--class` value: one of report-v1's classes, else a message listing them all.
+fn parse_class(s: &str) -> Result<FeatureClass, String> {
+    FeatureClass::parse(s).ok_or_else(|| {
+        let names: Vec<&str> = FeatureClass::ALL.iter().map(|c| c.as_str()).collect();
+        format!("{s:?} is not a class; one of: {}", names.join(", "))
+    })
+}
 
 /// A closed range of values; `A..B`, `A..`, `..B`, or `A` for `A` within 1%.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,6 +118,13 @@ pub struct FindArgs {
     /// Only features of this kind: `pocket` or `protrusion`.
     #[arg(long)]
     pub kind: Option<String>,
+    /// Only features of this machining class (report-v1 `class`): hole, passage, pocket, slot,
+    /// step, groove, boss, pad, rib, dimple, bump, chamfer, fillet, other.
+    #[arg(long, value_name = "NAME", value_parser = parse_class)]
+    pub class: Option<FeatureClass>,
+    /// Only slots and steps with this many ends open through the stock (0, 1 or 2).
+    #[arg(long, value_name = "N")]
+    pub open_ends: Option<u8>,
     /// Only features that go through (through holes).
     #[arg(long, conflicts_with = "blind")]
     pub through: bool,
@@ -179,6 +195,12 @@ impl FindArgs {
         };
         if let Some(k) = &self.kind {
             push("f.kind = ?".into(), vec![Value::Text(k.clone())]);
+        }
+        if let Some(c) = self.class {
+            push("f.class = ?".into(), vec![Value::Text(c.as_str().into())]);
+        }
+        if let Some(n) = self.open_ends {
+            push("f.open_ends = ?".into(), vec![Value::Integer(n.into())]);
         }
         if self.through {
             push("f.through = 1".into(), vec![]);
@@ -280,6 +302,17 @@ fn print_table(header: &[&str], rows: &[Vec<String>]) -> Result<(), CliError> {
     print_stdout(&out)
 }
 
+/// The class as the table shows it: `hole (counterbore)` for a hole with its type, `slot (2
+/// open)` with its open ends, `-` when the index has none.
+fn class_text(class: Option<&str>, hole_type: Option<&str>, open_ends: Option<i64>) -> String {
+    match (class, hole_type, open_ends) {
+        (None, _, _) => "-".into(),
+        (Some(c), Some(t), _) => format!("{c} ({t})"),
+        (Some(c), None, Some(n)) => format!("{c} ({n} open)"),
+        (Some(c), None, None) => c.into(),
+    }
+}
+
 /// `radius=4 width=5.5`, rounded for reading.
 fn show_dims(json: &str) -> String {
     let m: serde_json::Map<String, serde_json::Value> =
@@ -329,9 +362,16 @@ pub fn run(args: &FindArgs) -> Result<(), CliError> {
         return print_table(&["path", "error"], &table);
     }
     let (clause, values) = args.filter();
+    // An index written before the machining columns (opened read-only, so not altered) reads
+    // as one whose features have none: its reports predate those fields.
+    let features = if has_machining_columns(&conn, &args.db)? {
+        "features"
+    } else {
+        "(SELECT *, NULL AS class, NULL AS open_ends, NULL AS hole_type FROM features)"
+    };
     if args.parts {
         let sql = format!(
-            "SELECT p.id, p.path, p.features, count(*) AS n FROM features f JOIN parts p ON p.id = f.part_id
+            "SELECT p.id, p.path, p.features, count(*) AS n FROM {features} f JOIN parts p ON p.id = f.part_id
              WHERE {clause} GROUP BY p.id HAVING n >= ? ORDER BY p.path, p.id"
         );
         let mut values = values;
@@ -365,8 +405,8 @@ pub fn run(args: &FindArgs) -> Result<(), CliError> {
     }
     let sql = format!(
         "SELECT p.id, p.path, f.feature, f.kind, f.through, f.dx, f.dy, f.dz, f.height, f.shape,
-                f.area, f.dimensions, f.confidence
-         FROM features f JOIN parts p ON p.id = f.part_id WHERE {clause}
+                f.area, f.dimensions, f.confidence, f.class, f.open_ends, f.hole_type
+         FROM {features} f JOIN parts p ON p.id = f.part_id WHERE {clause}
          ORDER BY p.path, p.id, f.feature"
     );
     let mut stmt = conn.prepare(&sql).map_err(err)?;
@@ -400,19 +440,24 @@ pub fn run(args: &FindArgs) -> Result<(), CliError> {
             .map_err(err)?
             .unwrap_or_default();
         let confidence = get_f(12).map_err(err)?;
+        let class: Option<String> = r.get(13).map_err(err)?;
+        let open_ends: Option<i64> = r.get(14).map_err(err)?;
+        let hole_type: Option<String> = r.get(15).map_err(err)?;
         if args.json {
             json.push(serde_json::json!({
                 "part_id": id, "path": path, "feature": feature, "kind": kind,
                 "through": through != 0, "direction": dir, "height": height, "shape": shape,
                 "area": area,
                 "dimensions": serde_json::from_str::<serde_json::Value>(&dims).unwrap_or_default(),
-                "confidence": confidence,
+                "confidence": confidence, "class": class, "open_ends": open_ends,
+                "hole_type": hole_type,
             }));
         } else {
             table.push(vec![
                 path,
                 feature.to_string(),
                 kind,
+                class_text(class.as_deref(), hole_type.as_deref(), open_ends),
                 if through != 0 { "yes" } else { "no" }.to_string(),
                 shape,
                 show_dims(&dims),
@@ -430,6 +475,7 @@ pub fn run(args: &FindArgs) -> Result<(), CliError> {
             "path",
             "feature",
             "kind",
+            "class",
             "through",
             "shape",
             "dimensions",
@@ -460,5 +506,24 @@ mod tests {
         assert!("".parse::<Range>().is_err());
         assert!("width=5..6".parse::<DimRange>().is_ok());
         assert!("wi'dth=5".parse::<DimRange>().is_err());
+    }
+
+    #[test]
+    fn classes_parse_by_their_report_names_and_a_bad_one_lists_them() {
+        for c in FeatureClass::ALL {
+            assert_eq!(parse_class(c.as_str()), Ok(c));
+        }
+        let e = parse_class("holes").unwrap_err();
+        assert!(e.contains("\"holes\" is not a class"), "{e}");
+        assert!(
+            FeatureClass::ALL.iter().all(|c| e.contains(c.as_str())),
+            "{e}"
+        );
+        assert_eq!(
+            class_text(Some("hole"), Some("counterbore"), None),
+            "hole (counterbore)"
+        );
+        assert_eq!(class_text(Some("slot"), None, Some(2)), "slot (2 open)");
+        assert_eq!(class_text(None, None, None), "-");
     }
 }
