@@ -10,7 +10,10 @@ library's C ABI (:mod:`shape_terra.binding`, the same binding the FreeCAD add-on
 
     report = shape_terra.recognize_arrays(points, triangles)   # NumPy (n, 3) arrays or sequences
 
-Both return the report (report-v1, ``shared/spec/report-v1.md``) as a ``dict``. The keyword
+Both return the report (report-v1, ``shared/spec/report-v1.md``) as a ``dict``. Its optional
+machining fields read through :func:`feature_class`, :func:`open_ends` and :func:`hole` (None
+where the report lacks them), and :func:`class_text` puts them in words (``"hole
+(counterbore)"``, the kind when there is no class). The keyword
 parameters are the library's own, by the names ``shape-terra params`` prints (``eigenpairs``,
 ``similarity``, ``skip_heat``, ``method``, ...; :func:`defaults` lists them with their defaults);
 an unknown name or a value out of range raises :class:`ShapeTerraError` with the library's
@@ -27,7 +30,11 @@ from .binding import (  # noqa: F401  (re-exported)
     LibraryNotFoundError,
     Params,
     ShapeTerraError,
+    class_text,
+    feature_class,
+    hole,
     load,
+    open_ends,
 )
 
 __version__ = "0.1.0"
@@ -43,6 +50,10 @@ __all__ = [
     "ShapeTerraError",
     "CancelledError",
     "LibraryNotFoundError",
+    "feature_class",
+    "open_ends",
+    "hole",
+    "class_text",
 ]
 
 

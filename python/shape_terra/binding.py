@@ -525,6 +525,49 @@ class Index(_Owned):
 
 
 
+# -- report-v1's machining fields ----------------------------------------------------------
+#
+# Optional in report-v1 ("Machining class, surfaces and base"): a report that does not give
+# them reads as None here, so a caller never needs to know which version of the library wrote
+# the report.
+
+
+def feature_class(feature: dict) -> Optional[str]:
+    """What a machinist or a CAM system calls the feature (report-v1 ``class``: ``"hole"``,
+    ``"slot"``, ``"boss"``, ...), or None when the report does not say."""
+    return feature.get("class")
+
+
+def open_ends(feature: dict) -> Optional[int]:
+    """For slots and steps: how many ends of the feature's length break out through the stock
+    (2 through, 1 or 0 blind), or None when the report does not say."""
+    n = feature.get("open_ends")
+    return None if n is None else int(n)
+
+
+def hole(feature: dict) -> Optional[dict]:
+    """A hole's machining measures (report-v1 ``hole``: ``type``, ``diameter`` and ``depth``
+    in the report's units, ``bottom``, and where they apply ``tip_angle_deg``,
+    ``counterbore``, ``countersink``, ``standard``), or None for a feature that is no hole."""
+    return feature.get("hole")
+
+
+def class_text(feature: dict) -> str:
+    """The feature's class in words for a table: with a hole's type (``"hole
+    (counterbore)"``) or a slot's or step's open ends (``"slot (2 open ends)"``); the kind
+    (``"pocket"``) when the report gives no class."""
+    c = feature_class(feature)
+    if c is None:
+        return feature.get("kind", "")
+    h = hole(feature)
+    if h is not None and h.get("type"):
+        return "%s (%s)" % (c, h["type"])
+    n = open_ends(feature)
+    if n is not None:
+        return "%s (%d open end%s)" % (c, n, "" if n == 1 else "s")
+    return c
+
+
 def _flat_array(values, name, code):
     """``values`` (flat, rows of 3, or a NumPy array) as a flat C array of doubles (``code``
     "d") or of uint32 (``code`` "I"): a contiguous NumPy array when NumPy is there, else an

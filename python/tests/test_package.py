@@ -129,3 +129,28 @@ def test_cancel_and_progress(repo):
     ev.set()
     with pytest.raises(shape_terra.CancelledError):
         shape_terra.recognize_file(path, cancel=ev)
+
+
+def test_machining_fields_read_as_given_and_none_when_absent(fixtures_dir):
+    """report-v1's class, open ends and hole: the report's values, None where it has none (the
+    recognizer does not set them on every feature yet), and in words for tables."""
+    bare = {"kind": "pocket"}
+    assert (shape_terra.feature_class(bare), shape_terra.open_ends(bare), shape_terra.hole(bare)) == (None, None, None)
+    assert shape_terra.class_text(bare) == "pocket"
+    bore = {"kind": "pocket", "class": "hole",
+            "hole": {"type": "counterbore", "diameter": 6.6, "depth": 20.0, "bottom": "through"}}
+    assert shape_terra.feature_class(bore) == "hole"
+    assert shape_terra.hole(bore)["diameter"] == 6.6
+    assert shape_terra.class_text(bore) == "hole (counterbore)"
+    slot = {"kind": "pocket", "class": "slot", "open_ends": 2}
+    assert shape_terra.open_ends(slot) == 2
+    assert shape_terra.class_text(slot) == "slot (2 open ends)"
+    assert shape_terra.class_text(dict(slot, open_ends=1)) == "slot (1 open end)"
+    assert shape_terra.class_text({"kind": "protrusion", "class": "boss"}) == "boss"
+    # On a recognized part, each helper gives the report's own field.
+    report = shape_terra.recognize_file(os.path.join(fixtures_dir, "combo", "disk_mix.raw.ply"), skip_heat=True)
+    for f in report["features"]:
+        assert shape_terra.feature_class(f) == f.get("class")
+        assert shape_terra.open_ends(f) == f.get("open_ends")
+        assert shape_terra.hole(f) == f.get("hole")
+        assert shape_terra.class_text(f).split(" ")[0] == f.get("class", f["kind"])

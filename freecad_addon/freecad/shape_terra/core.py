@@ -436,6 +436,7 @@ def arrow_shape(feature, scale):
 TABLE_COLUMNS = (
     ("Id", lambda i, f: f.get("id", i)),
     ("Kind", lambda i, f: f.get("kind", "")),
+    ("Class", lambda i, f: binding.class_text(f)),
     ("Through", lambda i, f: "yes" if f.get("through") else "no"),
     ("Direction X", lambda i, f: f["direction"][0]),
     ("Direction Y", lambda i, f: f["direction"][1]),
@@ -476,6 +477,7 @@ def blends_text(f):
 RESULT_COLUMNS = (
     ("Id", lambda f: int(f.get("id", 0))),
     ("Kind", lambda f: f.get("kind", "")),
+    ("Class", binding.class_text),
     ("Through", lambda f: "yes" if f.get("through") else "no"),
     ("Direction", lambda f: "(%.3f, %.3f, %.3f)" % tuple(float(c) + 0.0 for c in f["direction"])),
     ("Height / depth", lambda f: float(f.get("height", 0.0))),
@@ -491,6 +493,9 @@ RESULT_COLUMNS = (
 CSV_COLUMNS = (
     ("id", lambda f, o: f.get("id", "")),
     ("kind", lambda f, o: f.get("kind", "")),
+    ("class", lambda f, o: binding.feature_class(f) or ""),
+    ("open_ends", lambda f, o: "" if binding.open_ends(f) is None else binding.open_ends(f)),
+    ("hole_type", lambda f, o: (binding.hole(f) or {}).get("type", "")),
     ("through", lambda f, o: "true" if f.get("through") else "false"),
     ("direction_x", lambda f, o: f["direction"][0]),
     ("direction_y", lambda f, o: f["direction"][1]),
@@ -652,6 +657,23 @@ def build_results(doc, source, data, report, max_length=None, region=None):
                 o, "App::PropertyInteger", "Parent", g, "Id of the feature this one lies in or on (-1: none)",
                 int(f["parent"]) if f.get("parent") is not None else -1,
             )
+            # report-v1's machining fields: "" or -1 where the report gives none, as Host and Parent
+            _add(
+                o, "App::PropertyString", "Class", g, "What a machinist calls it (hole, slot, boss, ...; empty: not given)",
+                binding.feature_class(f) or "",
+            )
+            ends = binding.open_ends(f)
+            _add(
+                o, "App::PropertyInteger", "OpenEnds", g, "Slots and steps: ends open through the stock (-1: not given)",
+                -1 if ends is None else ends,
+            )
+            h = binding.hole(f)
+            _add(o, "App::PropertyString", "HoleType", g, "simple, counterbore, countersink, counterdrill (empty: no hole)", (h or {}).get("type", ""))
+            if h is not None:
+                _add(o, "App::PropertyLength", "HoleDiameter", g, "The hole's own diameter", float(h["diameter"]))
+                _add(o, "App::PropertyLength", "HoleDepth", g, "Its depth from its host", float(h["depth"]))
+                _add(o, "App::PropertyString", "HoleBottom", g, "flat, cone (drill point) or through", h.get("bottom", ""))
+                _add(o, "App::PropertyString", "HoleStandard", g, "The standard size it matches (empty: none)", h.get("standard") or "")
             facets = feature_facets(data, f.get("vertices", []))
             _add(o, "App::PropertyIntegerList", "Facets", g, "The analysed mesh's facets of the feature (all corners on it)", facets)
             if data.facet_faces is not None:

@@ -303,12 +303,12 @@ fn print_table(header: &[&str], rows: &[Vec<String>]) -> Result<(), CliError> {
 }
 
 /// The class as the table shows it: `hole (counterbore)` for a hole with its type, `slot (2
-/// open)` with its open ends, `-` when the index has none.
+/// open ends)` with its open ends, `-` when the index has none.
 fn class_text(class: Option<&str>, hole_type: Option<&str>, open_ends: Option<i64>) -> String {
     match (class, hole_type, open_ends) {
         (None, _, _) => "-".into(),
         (Some(c), Some(t), _) => format!("{c} ({t})"),
-        (Some(c), None, Some(n)) => format!("{c} ({n} open)"),
+        (Some(c), None, Some(n)) => format!("{c} ({n} open end{})", if n == 1 { "" } else { "s" }),
         (Some(c), None, None) => c.into(),
     }
 }
@@ -523,7 +523,11 @@ mod tests {
             class_text(Some("hole"), Some("counterbore"), None),
             "hole (counterbore)"
         );
-        assert_eq!(class_text(Some("slot"), None, Some(2)), "slot (2 open)");
+        assert_eq!(
+            class_text(Some("slot"), None, Some(2)),
+            "slot (2 open ends)"
+        );
+        assert_eq!(class_text(Some("step"), None, Some(1)), "step (1 open end)");
         assert_eq!(class_text(None, None, None), "-");
     }
 }

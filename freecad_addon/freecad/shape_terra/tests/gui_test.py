@@ -139,7 +139,7 @@ def run():
     table = rw.table
     heads = [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]
     check("the table has one row per feature", table.rowCount() == len(feats), table.rowCount())
-    check("the table's columns", heads[:6] == ["Id", "Kind", "Through", "Direction", "Height / depth", "Profile"], heads)
+    check("the table's columns", heads[:7] == ["Id", "Kind", "Class", "Through", "Direction", "Height / depth", "Profile"], heads)
     by_id = {f["id"]: f for f in feats}
     hcol = heads.index("Height / depth")
     ok = all(abs(float(table.item(r, hcol).text()) - by_id[rw.row_ids(False)[r]]["height"]) < 1e-3

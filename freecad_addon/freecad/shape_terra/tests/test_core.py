@@ -434,13 +434,20 @@ class CoreTest(unittest.TestCase):
                  "centroid": [30.0, 20.0, 0.0], "base_point": [30.0, 20.0, 0.0],
                  "cross_section": {"shape": "rectangle", "area": 2400.0, "dimensions": {"width": 40.0, "length": 60.0, "angle_deg": 0.0},
                                    "outline": []},
-                 "vertices": floor, "confidence": 0.5},
+                 "vertices": floor, "confidence": 0.5, "class": "hole",
+                 "hole": {"type": "counterbore", "diameter": 6.6, "depth": 20.0, "bottom": "through",
+                          "counterbore": {"diameter": 11.0, "depth": 6.5}, "standard": "M6 clearance (medium)"}},
+                {"id": 2, "kind": "pocket", "through": False, "direction": [0.0, 0.0, 1.0], "height": 4.0,
+                 "centroid": [0.0, 20.0, 20.0], "base_point": [0.0, 20.0, 20.0],
+                 "cross_section": {"shape": "rectangle", "area": 40.0, "dimensions": {"width": 4.0, "length": 10.0},
+                                   "outline": []},
+                 "vertices": [], "confidence": 0.7, "class": "slot", "open_ends": 1},
             ],
             "leftover": [],
             "timings_ms": {},
         }
         group = core.build_results(self.doc, part, data, report, 4.0, None)
-        f0, f1 = [o for o in group.Group if hasattr(o, "Kind")]
+        f0, f1, f2 = [o for o in group.Group if hasattr(o, "Kind")]
         self.assertEqual((f0.Kind, f0.Profile, f0.Through, f0.FeatureId), ("protrusion", "circle", False, 0))
         self.assertEqual((f1.Kind, f1.Profile, f1.Through), ("pocket", "rectangle", True))
         self.assertEqual(f0.Direction, App.Vector(0, 0, 1))
@@ -471,15 +478,39 @@ class CoreTest(unittest.TestCase):
             if want is None:
                 want = core.LEFTOVER_COLOR
             self.assertEqual(tuple(round(x, 3) for x in c[:3]), tuple(round(x, 3) for x in want))
+        # report-v1's machining fields: given on features 1 and 2, absent on 0
+        self.assertEqual((f0.Class, f0.OpenEnds, f0.HoleType), ("", -1, ""))
+        self.assertFalse(hasattr(f0, "HoleDiameter"))
+        self.assertEqual((f1.Class, f1.OpenEnds, f1.HoleType), ("hole", -1, "counterbore"))
+        self.assertAlmostEqual(f1.HoleDiameter.Value, 6.6)
+        self.assertAlmostEqual(f1.HoleDepth.Value, 20.0)
+        self.assertEqual((f1.HoleBottom, f1.HoleStandard), ("through", "M6 clearance (medium)"))
+        self.assertEqual((f2.Class, f2.OpenEnds, f2.HoleType), ("slot", 1, ""))
         sheet = group.Table
         self.assertEqual(sheet.get("B2"), "protrusion")
         self.assertEqual(sheet.get("B3"), "pocket")
-        self.assertEqual(sheet.get("C3"), "yes")
-        self.assertAlmostEqual(float(sheet.get("G2")), 10.0)
-        self.assertEqual(sheet.get("H2"), "circle")
-        self.assertEqual(sheet.get("J2"), "radius=8")
-        self.assertEqual(int(sheet.get("K2")), len(boss))
-        self.assertEqual(group.FeatureCount, 2)
+        # the Class column: the kind where the report gives no class, a hole with its type
+        self.assertEqual(sheet.get("C1"), "Class")
+        self.assertEqual(sheet.get("C2"), "protrusion")
+        self.assertEqual(sheet.get("C3"), "hole (counterbore)")
+        self.assertEqual(sheet.get("C4"), "slot (1 open end)")
+        self.assertEqual(sheet.get("D3"), "yes")
+        self.assertAlmostEqual(float(sheet.get("H2")), 10.0)
+        self.assertEqual(sheet.get("I2"), "circle")
+        self.assertEqual(sheet.get("K2"), "radius=8")
+        self.assertEqual(int(sheet.get("L2")), len(boss))
+        self.assertEqual(group.FeatureCount, 3)
+        # the task panel's results table and the CSV export show the same
+        heads = [h for h, _ in core.RESULT_COLUMNS]
+        get = dict(core.RESULT_COLUMNS)["Class"]
+        self.assertEqual(heads[:3], ["Id", "Kind", "Class"])
+        self.assertEqual([get(f) for f in report["features"]], ["protrusion", "hole (counterbore)", "slot (1 open end)"])
+        csv_cols = dict(core.CSV_COLUMNS)
+        self.assertEqual(
+            [(csv_cols["class"](f, None), csv_cols["open_ends"](f, None), csv_cols["hole_type"](f, None))
+             for f in report["features"]],
+            [("", "", ""), ("hole", "", "counterbore"), ("slot", 1, "")],
+        )
 
 
 if __name__ == "__main__":
