@@ -339,6 +339,16 @@ int main(int argc, char **argv) {
     check_fail(st_report_feature_kind(NULL, 0, NULL), ST_ERR_INVALID_ARGUMENT, "report",
                "st_report_feature_kind(NULL report)");
     {
+        st_report *back = (st_report *)1;
+        check_fail(st_report_from_json(NULL, &back), ST_ERR_INVALID_ARGUMENT, "json",
+                   "st_report_from_json(NULL json)");
+        check(back == NULL, "st_report_from_json clears *out on failure");
+        back = (st_report *)1;
+        check_fail(st_report_from_json("{\"schema\": 1}", &back), ST_ERR_PARSE,
+                   "not a report-v1 document", "st_report_from_json of text that is no report");
+        check(back == NULL, "no report from text that is no report");
+    }
+    {
         st_base_kind bk;
         double dir[3], height;
         bool has;

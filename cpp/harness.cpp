@@ -10,6 +10,9 @@
 //                            [--quiet] [--features]
 //   shape-terra-harness [flags] --print-params   the parameters (with the flags) as JSON
 //
+//   shape-terra-harness --from-json REPORT [--features]   a saved report-v1 JSON, read back
+//                                                         through st_report_from_json
+//
 // With --features it prints, instead of the report, what the C++ wrapper (shape_terra.hpp)
 // reads of each feature's machining fields, of the base and of the patterns, as JSON shaped
 // like the report's own (absent fields left out), so that a test can compare the two.
@@ -24,6 +27,7 @@
 #include "shape_terra.hpp"
 
 #include <cctype>
+#include <fstream>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -146,7 +150,7 @@ std::string machining_json(const shape_terra::report &report) {
                  "[--t-step T] [--mu MU] [--similarity S] [--levels A,B,...] "
                  "[--refine auto|always|never] [--edge-length L] [--no-intrinsic-delaunay] "
                  "[--seed N] [--method rims|paper] [--skip-heat] [--param NAME=VALUE]... "
-                 "[--print-params] [--quiet] [--features]\n";
+                 "[--print-params] [--quiet] [--features] [--from-json REPORT]\n";
     std::exit(1);
 }
 
@@ -160,6 +164,7 @@ int main(int argc, char **argv) {
     bool quiet = false;
     bool print_params = false;
     bool features = false;
+    std::string from_json;
     try {
         // Every flag names a library parameter; its value goes to the library as JSON
         // (st_params_set_json), so names, checks and defaults are the library's own.
@@ -209,6 +214,8 @@ int main(int argc, char **argv) {
                 params.skip_heat(true);
             } else if (a == "--print-params") {
                 print_params = true;
+            } else if (a == "--from-json") {
+                from_json = value();
             } else if (a == "--features") {
                 features = true;
             } else if (a == "--quiet") {
@@ -223,6 +230,18 @@ int main(int argc, char **argv) {
         }
         if (print_params) {
             std::cout << params.json() << "\n";
+            return 0;
+        }
+        if (!from_json.empty()) {
+            std::ifstream in(from_json, std::ios::binary);
+            if (!in) {
+                std::cerr << "shape-terra-harness: " << from_json << ": cannot read this file\n";
+                return 2;
+            }
+            std::stringstream text;
+            text << in.rdbuf();
+            shape_terra::report report = shape_terra::report::from_json(text.str());
+            std::cout << (features ? machining_json(report) : std::string(report.json())) << "\n";
             return 0;
         }
         if (path.empty()) {

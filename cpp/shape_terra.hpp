@@ -260,6 +260,13 @@ struct pattern {
 /// A recognition's report.
 class report {
 public:
+    /// A report read back from its report-v1 JSON (a saved `--json` file, `json()` of another
+    /// report); throws `error` (ST_ERR_PARSE) for text that is no report.
+    static report from_json(const std::string &text) {
+        st_report *r = nullptr;
+        detail::check(st_report_from_json(text.c_str(), &r));
+        return report(r);
+    }
     /// report-v1 JSON, owned by the report.
     std::string_view json() const noexcept { return st_report_json(p_.get()); }
     std::size_t feature_count() const noexcept { return st_report_feature_count(p_.get()); }

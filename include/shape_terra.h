@@ -872,6 +872,19 @@ st_status st_recognize(const st_mesh *mesh,
 const char *st_report_json(const st_report *report);
 
 /**
+ * A report read back from its report-v1 JSON (what [`st_report_json`] gave, a saved
+ * `shape-terra recognize --json` file, the FreeCAD add-on's stored report), so that a host reads
+ * a stored report through the same accessors as a fresh one. Writes it to `*out` (NULL on
+ * failure; free it with [`st_report_free`]). `ST_ERR_PARSE` when `json` is not a report-v1
+ * document (the message names the line and column), `ST_ERR_INVALID_ARGUMENT` when it is not
+ * UTF-8.
+ *
+ * # Safety
+ * `json` is NULL or a NUL-terminated string; `out` is NULL or writable.
+ */
+st_status st_report_from_json(const char *json, st_report **out);
+
+/**
  * Frees a report and everything it handed out; NULL is allowed and does nothing.
  *
  * # Safety

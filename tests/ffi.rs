@@ -1115,6 +1115,19 @@ fn machining_of(report: &Value) -> Value {
     out
 }
 
+/// `v` with every number as a double: the harness prints 1200.0 as `1200`, the report
+/// writes `1200.0`, and serde_json tells the two apart.
+fn numbers_as_f64(v: Value) -> Value {
+    match v {
+        Value::Number(n) => serde_json::json!(n.as_f64().unwrap()),
+        Value::Array(a) => Value::Array(a.into_iter().map(numbers_as_f64).collect()),
+        Value::Object(o) => {
+            Value::Object(o.into_iter().map(|(k, x)| (k, numbers_as_f64(x))).collect())
+        }
+        other => other,
+    }
+}
+
 /// The C++ wrapper reads the machining fields the report's JSON holds, and no others.
 #[test]
 fn the_cpp_wrapper_reads_the_machining_fields_of_the_json() {
@@ -1139,12 +1152,55 @@ fn the_cpp_wrapper_reads_the_machining_fields_of_the_json() {
         let direct = recognize_file(path, &p, &mut Silent).unwrap();
         let json: Value = serde_json::from_str(&direct.to_json()).unwrap();
         assert_eq!(
-            from_wrapper,
-            machining_of(&json),
+            numbers_as_f64(from_wrapper),
+            numbers_as_f64(machining_of(&json)),
             "the wrapper's machining fields differ from the JSON's on {}",
             path.display()
         );
     }
+}
+
+/// The C++ wrapper reads every machining field of a report that sets them all
+/// (`tests/data/report_machining.json`, read back through `st_report_from_json`), and the
+/// report read back is the one written.
+#[test]
+fn the_cpp_wrapper_reads_every_machining_field_of_a_full_report() {
+    if skip_cpp() {
+        return;
+    }
+    let path = manifest().join("tests/data/report_machining.json");
+    let json: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let o = run(Command::new(harness())
+        .arg("--from-json")
+        .arg(&path)
+        .arg("--features"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let from_wrapper: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let want = machining_of(&json);
+    // Every field is there to compare: a wrapper that dropped one would not pass unnoticed.
+    for key in ["class", "hole", "triangles"] {
+        assert!(want["features"][0].get(key).is_some(), "{key}");
+    }
+    for key in ["class", "open_ends", "blend"] {
+        assert!(want["features"][1].get(key).is_some(), "{key}");
+    }
+    assert!(want.get("base").is_some() && !want["patterns"].as_array().unwrap().is_empty());
+    assert_eq!(numbers_as_f64(from_wrapper), numbers_as_f64(want));
+    // Without --features: the report's own JSON, as written.
+    let o = run(Command::new(harness()).arg("--from-json").arg(&path));
+    assert!(o.status.success());
+    let back: Report = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(back, serde_json::from_value::<Report>(json).unwrap());
+    // Text that is no report: ST_ERR_PARSE (3) through the wrapper's exception.
+    let bad = scratch("from_json").join("bad.json");
+    std::fs::write(&bad, "{\"schema\": 1}").unwrap();
+    let o = run(Command::new(harness()).arg("--from-json").arg(&bad));
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("not a report-v1 document") && err.contains("status 3"),
+        "{err}"
+    );
 }
 
 #[test]

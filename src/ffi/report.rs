@@ -199,7 +199,15 @@ fn opt_ptr(s: &Option<CString>) -> *const c_char {
 impl st_report {
     pub(crate) fn new(report: Report) -> Result<Self, Failure> {
         let n = report.input.vertices;
-        let mut labels = vec![-1i32; n];
+        // Reserved fallibly: a report read back from JSON (`st_report_from_json`) may claim a
+        // vertex count no memory holds, which must be a failure, not an abort.
+        let mut labels = Vec::new();
+        labels.try_reserve_exact(n).map_err(|_| {
+            Failure::invalid(format!(
+                "the report's input.vertices ({n}) is too many to label"
+            ))
+        })?;
+        labels.resize(n, -1i32);
         for f in &report.features {
             let id = i32::try_from(f.id).map_err(|_| {
                 Failure::new(st_status::ST_ERR_INTERNAL, "feature id exceeds int32")
@@ -282,6 +290,36 @@ impl st_report {
 pub unsafe extern "C" fn st_report_json(report: *const st_report) -> *const c_char {
     ffi_guard!("st_report_json", [report], {
         Ok(unsafe { &*report }.json.as_ptr())
+    })
+}
+
+/// A report read back from its report-v1 JSON (what [`st_report_json`] gave, a saved
+/// `shape-terra recognize --json` file, the FreeCAD add-on's stored report), so that a host reads
+/// a stored report through the same accessors as a fresh one. Writes it to `*out` (NULL on
+/// failure; free it with [`st_report_free`]). `ST_ERR_PARSE` when `json` is not a report-v1
+/// document (the message names the line and column), `ST_ERR_INVALID_ARGUMENT` when it is not
+/// UTF-8.
+///
+/// # Safety
+/// `json` is NULL or a NUL-terminated string; `out` is NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn st_report_from_json(
+    json: *const c_char,
+    out: *mut *mut st_report,
+) -> st_status {
+    ffi_guard!("st_report_from_json", [json, out], clear[out], {
+        let text = unsafe { std::ffi::CStr::from_ptr(json) }
+            .to_str()
+            .map_err(|_| Failure::invalid("st_report_from_json: `json` is not valid UTF-8"))?;
+        let report: Report = serde_json::from_str(text).map_err(|e| {
+            Failure::new(
+                st_status::ST_ERR_PARSE,
+                format!("st_report_from_json: not a report-v1 document: {e}"),
+            )
+        })?;
+        let r = st_report::new(report)?;
+        unsafe { *out = Box::into_raw(Box::new(r)) };
+        Ok(st_status::ST_OK)
     })
 }
 
@@ -1383,38 +1421,10 @@ mod tests {
     use std::ffi::CStr;
     use std::ptr;
 
-    /// A two-feature report: a counterbored, countersunk through hole (feature 0) and an edge
-    /// chamfer (feature 1), a base and a pattern; every number distinct so that a swapped out
-    /// pointer shows.
-    const FULL: &str = r#"{
-      "schema": "shape-terra/report/v1",
-      "input": {"path": "", "vertices": 10, "faces": 12, "units": "mm"},
-      "params": {}, "leftover": [], "timings_ms": {},
-      "features": [
-        {"id": 0, "kind": "pocket", "through": true, "direction": [0, 0, 1], "height": 20.0,
-         "centroid": [1, 2, 3], "base_point": [1, 2, 13],
-         "cross_section": {"shape": "circle", "area": 28.27, "dimensions": {"radius": 3.0},
-                           "outline": []},
-         "vertices": [0, 1, 2], "confidence": 0.9, "class": "hole",
-         "hole": {"type": "countersink", "diameter": 6.6, "depth": 20.0, "bottom": "cone",
-                  "tip_angle_deg": 118.0,
-                  "counterbore": {"diameter": 11.0, "depth": 6.5},
-                  "countersink": {"diameter": 13.2, "angle_deg": 90.0},
-                  "standard": "M6 clearance (medium)"},
-         "triangles": {"wall": [1, 4, 5], "floor": [], "cap": [7], "blend": [8, 9]}},
-        {"id": 1, "kind": "chamfer", "through": false, "direction": [0.7071, 0, 0.7071],
-         "height": 1.5, "centroid": [0, 0, 0], "base_point": [0, 0, 0],
-         "cross_section": {"shape": "other", "area": 0.0, "dimensions": {}, "outline": []},
-         "vertices": [3, 4], "confidence": 0.8, "class": "slot", "open_ends": 2,
-         "blend": {"size": 1.5, "length": 40.0, "angle_deg": 90.0}}
-      ],
-      "base": {"kind": "extrusion", "direction": [0, 0, 1], "height": 30.0,
-               "cross_section": {"shape": "rectangle", "area": 1200.0,
-                                 "dimensions": {"width": 30.0, "length": 40.0}, "outline": []},
-               "triangles": {"side": [0, 2, 3], "end": [6, 10, 11]}},
-      "patterns": [{"kind": "polar", "features": [1, 0], "count": 2, "angle_deg": 180.0,
-                    "center": [0, 0, 0], "axis": [0, 0, 1], "radius": 10.0}]
-    }"#;
+    /// A two-feature report (`tests/data/report_machining.json`, which the C++ wrapper's test
+    /// reads too): a counterbored, countersunk hole (feature 0) and an edge chamfer (feature 1),
+    /// a base and a pattern; every number distinct so that a swapped out pointer shows.
+    const FULL: &str = include_str!("../../tests/data/report_machining.json");
 
     fn report(json: &str) -> st_report {
         st_report::new(serde_json::from_str(json).expect("the test report reads")).unwrap()
@@ -1721,6 +1731,39 @@ mod tests {
                 st_report_pattern_features(r, 1, &mut p, &mut n, &mut count),
                 st_status::ST_ERR_INVALID_ARGUMENT
             );
+        }
+    }
+
+    /// A report read back from its JSON is the report that wrote it; what is no report is
+    /// refused with a message.
+    #[test]
+    fn a_report_reads_back_from_its_json() {
+        let r = report(FULL);
+        let mut back = ptr::null_mut();
+        unsafe {
+            assert_eq!(
+                st_report_from_json(st_report_json(&r), &mut back),
+                st_status::ST_OK
+            );
+            assert_eq!((*back).report, r.report);
+            assert_eq!(CStr::from_ptr(st_report_json(back)), r.json.as_c_str());
+            st_report_free(back);
+            let mut out = ptr::dangling_mut();
+            let bad = c"{\"schema\": \"shape-terra/report/v1\"}";
+            assert_eq!(
+                st_report_from_json(bad.as_ptr(), &mut out),
+                st_status::ST_ERR_PARSE
+            );
+            assert!(out.is_null());
+            let message = text(crate::ffi::st_last_error()).unwrap();
+            assert!(message.contains("not a report-v1 document"), "{message}");
+            let huge = FULL.replace(r#""vertices": 10,"#, r#""vertices": 18446744073709551615,"#);
+            let huge = CString::new(huge).unwrap();
+            assert_eq!(
+                st_report_from_json(huge.as_ptr(), &mut out),
+                st_status::ST_ERR_INVALID_ARGUMENT
+            );
+            assert!(out.is_null());
         }
     }
 
