@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The README's ablation table: scripts/eval.py over every fixture with the default method
+"""The ablation table of docs/accuracy.md: scripts/eval.py over every fixture with the default method
 (heat stages where the faces leave surface open), with `--skip-heat` (no heat stages), with
 `--heat-stages always` (on every part) and with `--method paper` (the paper's stage 5), printed
 as one Markdown table per family and variant.

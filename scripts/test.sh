@@ -3,7 +3,8 @@
 # tests need (apt and pip), then runs rustfmt and clippy, the Rust tests (unit, integration, C
 # and C++ harness),
 # the header drift check, the fixture regeneration check, the recognition floor over the
-# fixtures and over held-out parts (heldout.py), the MeshLab and binding tests in Python, the
+# fixtures, over held-out parts (heldout.py) and over the MFCAD sample in ../shared (as shipped
+# and rotated), the MeshLab and binding tests in Python, the
 # Python package (pip-installed into a
 # venv: its functions and the Dask batch against `shape-terra batch`) and the FreeCAD add-on's
 # tests.
@@ -78,6 +79,11 @@ heldout_floor() {
   return $rc
 }
 step "recognition floor on held-out parts (scripts/fixtures/heldout.py)" heldout_floor
+# Parts nobody here made: the 150 MFCAD parts beside the repository (../shared/data/mfcad-dev), as
+# shipped and rotated, held to the figures measured when the floor was set (docs/accuracy-mfcad.md).
+# About 5 s.
+step "recognition floor on MFCAD parts, as shipped and rotated (scripts/mfcad_floor.py)" \
+  python3 scripts/mfcad_floor.py
 step "Python: MeshLab reads our PLY, the fixture check" python3 -m pytest -q tests/python
 # `pip install ./python` into a fresh venv (the base's numpy, pytest and dask visible), bundling
 # the library built above rather than compiling the crate again (SHAPE_TERRA_PREBUILT_LIB; a

@@ -402,6 +402,7 @@ fn recognize_ordered(
     let scale = work.bbox().map_or(1.0, |b| b.diagonal());
     drop_unmeasured(&mut features, scale, &mut warnings);
     sort_features(&mut features, scale);
+    let mut patterns = Vec::new();
     if let Some((stock, tol)) = &classified {
         classify::classify(
             &mut features,
@@ -410,6 +411,7 @@ fn recognize_ordered(
             tol,
             units == crate::params::Units::Mm,
         );
+        patterns = crate::features::patterns::find(&features, scale, tol.noise);
     }
     timer.lap("features");
     let mut in_feature = vec![false; mesh.n_vertices()];
@@ -466,7 +468,7 @@ fn recognize_ordered(
         timings_ms: timer.timings,
         warnings,
         base,
-        patterns: Vec::new(),
+        patterns,
     };
     Ok(Recognized {
         report,

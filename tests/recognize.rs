@@ -811,3 +811,54 @@ fn partdesign_bodies_are_recognized_feature_by_feature() {
     // 8 + 10 + 9 features on each of the three meshes, every profile right.
     assert_eq!(profiles, 81);
 }
+
+/// Every PartDesign pattern (a PolarPattern of 6 holes on the flange, a LinearPattern of 3
+/// pockets on the plate and of 3 pads on the wedge) is one reported pattern of its kind with the
+/// right count, holding the features its copies were matched to. The truth names each copy by its
+/// pattern (`history.feature`); the count is the copies plus the feature they copy.
+#[test]
+fn partdesign_patterns_are_reported_as_one_pattern_with_their_count() {
+    let mut checked = 0;
+    for body in ["pd_flange", "pd_plate", "pd_wedge"] {
+        for variant in ["uniform2", "raw", "noisy"] {
+            let dir = fixtures().join("partdesign");
+            let t = truth(&dir.join(format!("{body}.{variant}.truth.json")));
+            let mesh = read_mesh(&dir.join(format!("{body}.{variant}.ply"))).unwrap();
+            let report = recognize(&mesh, &geometric(), &mut Silent).unwrap();
+            let mut by_pattern: std::collections::BTreeMap<String, Vec<&serde_json::Value>> =
+                Default::default();
+            for tf in t["features"].as_array().unwrap() {
+                let h = &tf["history"];
+                if let Some(ty) = h["type"].as_str().filter(|ty| ty.ends_with("Pattern")) {
+                    by_pattern.entry(ty.to_string()).or_default().push(tf);
+                }
+            }
+            assert!(!by_pattern.is_empty(), "{body}: the truth names no pattern");
+            for (ty, copies) in by_pattern {
+                let kind = if ty == "PolarPattern" {
+                    "polar"
+                } else {
+                    "linear"
+                };
+                let ids: BTreeSet<usize> = copies
+                    .iter()
+                    .map(|tf| best_match(&report, &true_vertices(tf)).0.id)
+                    .collect();
+                let found = report
+                    .patterns
+                    .iter()
+                    .find(|p| p.kind == kind && ids.iter().all(|i| p.features.contains(i)));
+                let p = found.unwrap_or_else(|| {
+                    panic!(
+                        "{body}.{variant}: no {kind} pattern holds {ids:?}: {:?}",
+                        report.patterns
+                    )
+                });
+                assert_eq!(p.count, copies.len() + 1, "{body}.{variant}: {p:?}");
+                assert_eq!(p.features.len(), p.count);
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 9);
+}

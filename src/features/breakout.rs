@@ -188,9 +188,16 @@ pub fn find(
                 .push(faces[0]);
             continue;
         }
-        if let Some(f) = cut(mesh, patches, stock, tol, &faces, &shared, &role, max_area) {
-            out.push(f);
-        }
+        let ctx = Context {
+            mesh,
+            patches,
+            stock,
+            tol,
+            shared: &shared,
+            role: &role,
+            max_area,
+        };
+        out.extend(cuts(&ctx, faces));
     }
     for faces in treatments.into_values() {
         if let Some(f) = edge_treatment(mesh, patches, tol, &faces, &shared, &role) {
@@ -264,6 +271,111 @@ fn plane_normal(patches: &Patches, p: u32) -> Option<[f64; 3]> {
         Some(Surface::Plane { normal, .. }) => Some(normal),
         _ => None,
     }
+}
+
+/// What the cuts of one part are measured against.
+struct Context<'a> {
+    mesh: &'a Mesh,
+    patches: &'a Patches,
+    stock: &'a Stock,
+    tol: &'a Tolerances,
+    shared: &'a BTreeMap<(u32, u32), Shared>,
+    role: &'a [Role],
+    max_area: f64,
+}
+
+/// The cuts made of the free `faces` joined at concave edges: one cut when one approach sees
+/// them all; otherwise two cuts or more that meet (a 2-sided step running into a triangular
+/// corner step: their faces meet at a concave edge, but no tool direction sees both). They are
+/// taken apart greedily: the approach that sees the most area takes the faces it sees that are
+/// joined to its best-seen face, and the rest is cut again. Measured on MFCAD: without this,
+/// every cut that met another was lost.
+fn cuts(ctx: &Context, faces: Vec<u32>) -> Vec<RimFeature> {
+    if let Some(f) = cut(
+        ctx.mesh,
+        ctx.patches,
+        ctx.stock,
+        ctx.tol,
+        &faces,
+        ctx.shared,
+        ctx.role,
+        ctx.max_area,
+    ) {
+        return vec![f];
+    }
+    if faces.len() < 2 {
+        return Vec::new();
+    }
+    let normal = |p: u32| plane_normal(ctx.patches, p);
+    let area = |p: u32| ctx.patches.patches[p as usize].area;
+    let mut candidates: Vec<[f64; 3]> = Vec::new();
+    for k in 0..3 {
+        candidates.push(ctx.stock.axes[k]);
+        candidates.push(scale(ctx.stock.axes[k], -1.0));
+    }
+    candidates.extend(faces.iter().filter_map(|&p| normal(p)));
+    // The faces seen along d and joined (at concave edges, among themselves) to the face it
+    // sees best, with the area it sees of them.
+    let seen_part = |d: [f64; 3]| -> Option<(Vec<u32>, f64)> {
+        let sees = |p: u32| normal(p).is_some_and(|n| ctx.tol.faces_along(n, d));
+        let best = faces
+            .iter()
+            .copied()
+            .filter(|&p| sees(p))
+            .max_by(|&a, &b| {
+                let s = |p: u32| area(p) * normal(p).map_or(0.0, |n| dot(n, d));
+                s(a).total_cmp(&s(b))
+            })?;
+        let mut part = vec![best];
+        let mut k = 0;
+        while k < part.len() {
+            let p = part[k];
+            for (q, e) in neighbours(ctx.shared, p) {
+                if e.concave > 0.0 && faces.contains(&q) && !part.contains(&q) && sees(q) {
+                    part.push(q);
+                }
+            }
+            k += 1;
+        }
+        let seen: f64 = part
+            .iter()
+            .map(|&p| area(p) * normal(p).map_or(0.0, |n| dot(n, d).max(0.0)))
+            .sum();
+        Some((part, seen))
+    };
+    let Some((part, _)) = candidates
+        .into_iter()
+        .filter_map(seen_part)
+        .filter(|(part, _)| part.len() < faces.len())
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+    else {
+        return Vec::new();
+    };
+    let rest: Vec<u32> = faces
+        .iter()
+        .copied()
+        .filter(|p| !part.contains(p))
+        .collect();
+    let mut out = cuts(ctx, part);
+    // The rest, as the pieces it falls into once the part is gone.
+    let mut left = rest;
+    while let Some(&start) = left.first() {
+        let mut piece = vec![start];
+        let mut k = 0;
+        while k < piece.len() {
+            let p = piece[k];
+            for (q, e) in neighbours(ctx.shared, p) {
+                if e.concave > 0.0 && left.contains(&q) && !piece.contains(&q) {
+                    piece.push(q);
+                }
+            }
+            k += 1;
+        }
+        left.retain(|p| !piece.contains(p));
+        piece.sort_unstable();
+        out.extend(cuts(ctx, piece));
+    }
+    out
 }
 
 /// A cut made of the free `faces` (joined at concave edges), measured along the tool's

@@ -31,6 +31,7 @@ pub mod curved;
 pub mod open_pockets;
 pub mod paper;
 pub mod patches;
+pub mod patterns;
 pub mod primitive_regions;
 pub mod profile;
 pub mod rims;

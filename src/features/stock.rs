@@ -21,6 +21,10 @@ use crate::geom::{cross, dot, norm, normalize, plane_basis, scale, sub};
 use crate::mesh::Mesh;
 use crate::report::{Base, BaseKind, BaseTriangles, CrossSection};
 
+/// How many of the largest planar faces are tried as the frame's first axis, and as its
+/// second.
+const FRAME_CANDIDATES: usize = 6;
+
 /// The stock of a part, in the working mesh's coordinates.
 #[derive(Debug, Clone)]
 pub struct Stock {
@@ -49,13 +53,41 @@ impl Stock {
             })
             .collect();
         planar.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let e1 = planar.first()?.1;
-        let e2 = planar
-            .iter()
-            .find(|(_, n)| tol.perpendicular(*n, e1))
-            .map(|&(_, n)| normalize(sub(n, scale(e1, dot(n, e1)))))
-            .unwrap_or_else(|| plane_basis(e1).0);
-        let e3 = normalize(cross(e1, e2));
+        planar.first()?;
+        // The frame that holds the most planar area on its axes, among those made of one of
+        // the largest faces' normals and a face at right angles to it: the largest face alone
+        // can be a block face merged with a shallow cut beside it (MFCAD 0-7-7-8-13-23: the +y
+        // face and a 24-degree corner step, one face tilted 8 degrees), which frames nothing.
+        let aligned = |axes: &[[f64; 3]; 3]| -> f64 {
+            planar
+                .iter()
+                .filter(|(_, n)| {
+                    axes.iter()
+                        .any(|&e| tol.parallel(*n, e) || tol.opposite(*n, e))
+                })
+                .map(|p| p.0)
+                .sum()
+        };
+        let mut best: Option<([[f64; 3]; 3], f64)> = None;
+        for &(_, e1) in planar.iter().take(FRAME_CANDIDATES) {
+            let mut seconds: Vec<[f64; 3]> = planar
+                .iter()
+                .filter(|(_, n)| tol.perpendicular(*n, e1))
+                .take(FRAME_CANDIDATES)
+                .map(|&(_, n)| normalize(sub(n, scale(e1, dot(n, e1)))))
+                .collect();
+            if seconds.is_empty() {
+                seconds.push(plane_basis(e1).0);
+            }
+            for e2 in seconds {
+                let axes = [e1, e2, normalize(cross(e1, e2))];
+                let score = aligned(&axes);
+                if best.is_none_or(|(_, b)| score > b * (1.0 + 1e-9)) {
+                    best = Some((axes, score));
+                }
+            }
+        }
+        let [e1, e2, e3] = best?.0;
         let mut axes = [e1, e2, e3].map(canonical_sign);
         // Right-handed after the sign changes.
         if dot(cross(axes[0], axes[1]), axes[2]) < 0.0 {
