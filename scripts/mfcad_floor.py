@@ -3,7 +3,7 @@
 as shipped and rotated (make_rotated.py), scored by the sample's own score.py.
 
     python3 scripts/mfcad_floor.py [--data ../shared/data/mfcad-dev] [--bin target/release/shape-terra]
-                                   [--min-f1 0.93] [--min-face 0.97] [--min-class 0.80] [--max-empty 1]
+                                   [--min-f1 0.93] [--min-face 0.97] [--min-class 0.90] [--max-empty 1]
                                    [--markdown docs/accuracy-mfcad.md]
 
 Prints each run's summary line (instance F1, binary face accuracy, class face accuracy) and exits 1
@@ -47,7 +47,7 @@ def main():
     ap.add_argument("--bin", default=os.path.join(ROOT, "target", "release", "shape-terra"))
     ap.add_argument("--min-f1", type=float, default=0.93)
     ap.add_argument("--min-face", type=float, default=0.97)
-    ap.add_argument("--min-class", type=float, default=0.80)
+    ap.add_argument("--min-class", type=float, default=0.90)
     ap.add_argument("--max-empty", type=int, default=1)
     ap.add_argument("--markdown", default=None)
     args = ap.parse_args()

@@ -1,11 +1,12 @@
 //! What a machinist calls each feature (report-v1 `class`, `open_ends`, `hole`, `triangles`):
 //! one classifier over every finder's features, after they are measured and resolved.
 //!
-//! - Pockets: the stock's sides around the feature's direction ([`Stock::sides_around`]) say
-//!   where it breaks out. None: a `hole` when round, else a `passage` (through) or a `pocket`.
+//! - Pockets: through ones (open on two opposite faces of their host) are holes when round and
+//!   passages otherwise. For the others, the stock's sides around the feature's direction
+//!   ([`Stock::sides_around`]) say where it breaks out. None: a `hole` when round, else a `passage` (through) or a `pocket`.
 //!   Two opposite sides and no other: a `slot` open at both ends (a channel). Three or four
-//!   sides, or two adjacent ones: a `step` (material taken along an edge). One side: a `slot`
-//!   open at one end when that side is its narrow end, a `step` when it is a long side.
+//!   sides, or two adjacent ones (a corner notch): a `step` (material taken along an edge). One
+//!   side: a `slot` open at one end (a U of three walls).
 //!   `open_ends` counts the ends of its length that break out.
 //! - Protrusions: round, a `boss`; thin (width under a quarter of its length and under its
 //!   height), a `rib`; otherwise a `pad`.
@@ -114,18 +115,11 @@ fn pocket_class(f: &Feature, o: &Openings) -> (FeatureClass, Option<u8>) {
             },
             None,
         ),
-        1 => {
-            let k = open[0].0;
-            // The open side's length (the feature's extent along the other axis) against how
-            // far the feature runs into the material from it.
-            let other = (0..o.extent.len()).find(|&j| j != k);
-            let side_len = other.map_or(0.0, |j| o.extent[j]);
-            if side_len > o.extent[k] {
-                (FeatureClass::Step, Some(0))
-            } else {
-                (FeatureClass::Slot, Some(1))
-            }
-        }
+        // One open side: a U of three walls, a slot that runs out through its end. Its length
+        // is the way it runs, toward the opening (the cutter's path), so its two long walls are
+        // the two beside the opening, whatever its aspect: MFCAD's blind slots are such U's,
+        // some wider than deep (2.9 x 3.3 mm, 0-0-9-10-12-23).
+        1 => (FeatureClass::Slot, Some(1)),
         n => {
             let axes: Vec<usize> = open.iter().map(|s| s.0).collect();
             let both = |k: usize| axes.iter().filter(|&&a| a == k).count() == 2;
@@ -170,10 +164,34 @@ pub fn classify(
         if f.class.is_some() {
             continue;
         }
+        // A blind pocket by its rims that reaches the stock's far face along its direction
+        // opens there too: through (a passage whose far end breaks out through a chamfer or a
+        // step has no rim there; MFCAD: 59 passage faces read as pockets).
+        if let (FeatureKind::Pocket, false, Some(s)) = (f.kind, f.through, stock) {
+            let far = -s.support_of_positions(positions, [0, 1, 2].map(|k| -f.direction[k]), tol);
+            let low = f
+                .vertices
+                .iter()
+                .map(|&v| dot(f.direction, positions[v as usize]))
+                .fold(f64::INFINITY, f64::min);
+            if f.open_ends.is_none() && tol.level(low, far) {
+                f.through = true;
+            }
+        }
         let (class, open_ends) = match f.kind {
             FeatureKind::Chamfer => (FeatureClass::Chamfer, None),
             FeatureKind::Fillet => (FeatureClass::Fillet, None),
             FeatureKind::Protrusion => (protrusion_class(f), None),
+            // A pocket that opens on two opposite faces of its host (through its thickness)
+            // is a hole or a passage wherever else it breaks out: MFCAD's crossing passages
+            // (one along y through one along z) reach the block's sides through each other.
+            FeatureKind::Pocket if f.through => pocket_class(
+                f,
+                &Openings {
+                    sides: Vec::new(),
+                    extent: Vec::new(),
+                },
+            ),
             FeatureKind::Pocket => match stock {
                 Some(s) => pocket_class(f, &openings(positions, f, s, tol)),
                 None => pocket_class(
@@ -414,7 +432,7 @@ mod tests {
             class_of([7.0, 0.0, 7.0], [10.0, 10.0, 10.0], "rectangle"),
             (Some(FeatureClass::Step), Some(2))
         );
-        // Open at one narrow end: a blind slot; open along a long side: a blind step.
+        // Open at one side: a blind slot, however wide.
         assert_eq!(
             class_of([4.0, 0.0, 7.0], [6.0, 6.0, 10.0], "rectangle"),
             (Some(FeatureClass::Slot), Some(1))

@@ -133,6 +133,17 @@ impl Stock {
     /// The part's greatest extent along unit direction `d` (its support), mesh units: the
     /// block's face level for an axis, the highest vertex otherwise.
     pub fn support(&self, mesh: &Mesh, d: [f64; 3], tol: &Tolerances) -> f64 {
+        self.support_of_positions(&mesh.positions, d, tol)
+    }
+
+    /// [`Self::support`] over `positions` (the input's vertices, where the mesh at hand is not
+    /// the working one).
+    pub fn support_of_positions(
+        &self,
+        positions: &[[f64; 3]],
+        d: [f64; 3],
+        tol: &Tolerances,
+    ) -> f64 {
         for k in 0..3 {
             if tol.parallel(d, self.axes[k]) {
                 return self.hi[k];
@@ -141,7 +152,7 @@ impl Stock {
                 return -self.lo[k];
             }
         }
-        mesh.positions
+        positions
             .iter()
             .map(|&p| dot(d, p))
             .fold(f64::NEG_INFINITY, f64::max)
