@@ -418,6 +418,11 @@ mod tests {
             class_of([2.0, 2.0, 7.0], [5.0, 6.0, 10.0], "rectangle"),
             (Some(FeatureClass::Pocket), None)
         );
+        // Down to the block's far face: through, a passage.
+        assert_eq!(
+            class_of([2.0, 2.0, 0.0], [5.0, 6.0, 10.0], "rectangle"),
+            (Some(FeatureClass::Passage), None)
+        );
         assert_eq!(
             class_of([2.0, 2.0, 7.0], [5.0, 6.0, 10.0], "circle").0,
             Some(FeatureClass::Hole)
@@ -439,7 +444,7 @@ mod tests {
         );
         assert_eq!(
             class_of([7.0, 2.0, 7.0], [10.0, 8.0, 10.0], "rectangle"),
-            (Some(FeatureClass::Step), Some(0))
+            (Some(FeatureClass::Slot), Some(1))
         );
         // At a corner: a step open at one end.
         assert_eq!(
