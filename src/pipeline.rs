@@ -354,7 +354,7 @@ fn recognize_ordered(
                 }
             }
             if let Some(s) = &stock {
-                let mut b = s.base(work, &patches, &claimed);
+                let mut b = s.base(work, &patches, &claimed, &tol);
                 b.triangles.side = triangle_map.input(work, &b.triangles.side);
                 b.triangles.end = triangle_map.input(work, &b.triangles.end);
                 base = Some(b);

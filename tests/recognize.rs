@@ -862,3 +862,64 @@ fn partdesign_patterns_are_reported_as_one_pattern_with_their_count() {
     }
     assert_eq!(checked, 9);
 }
+
+/// The report's `base` is the stock each fixture was modelled from: a block's extrusion along
+/// its thickness (the axis of its two largest faces) with its 60 x 40 rectangle and 20 mm
+/// height, a disk's or a shaft's revolution with its radius (and a shaft's axis), within 1% (or
+/// 0.5 degree), on every mesh but the scans.
+#[test]
+fn the_base_is_the_stock_each_fixture_was_made_from() {
+    let mut checked = 0;
+    for variant in ["uniform2", "raw", "noisy"] {
+        each_truth(variant, |path, t| {
+            let b = &t["base"];
+            let kind = b["kind"].as_str().unwrap_or("");
+            let dims: Vec<f64> = b["dims"]
+                .as_array()
+                .map(|d| d.iter().filter_map(|x| x.as_f64()).collect())
+                .unwrap_or_default();
+            let mesh = read_mesh(path).unwrap();
+            let report = recognize(&mesh, &geometric(), &mut Silent).unwrap();
+            let base = report.base.as_ref().expect("a base");
+            let near = |a: f64, b: f64| (a - b).abs() <= 0.01 * b;
+            let name = path.display();
+            match kind {
+                "block" => {
+                    let mut d = dims.clone();
+                    d.sort_by(f64::total_cmp);
+                    assert_eq!(
+                        base.kind,
+                        shape_terra::report::BaseKind::Extrusion,
+                        "{name}"
+                    );
+                    assert!(near(base.height, d[0]), "{name}: height {}", base.height);
+                    assert_eq!(base.cross_section.shape, "rectangle", "{name}");
+                    let w = base.cross_section.dimensions["width"];
+                    let l = base.cross_section.dimensions["length"];
+                    assert!(near(w, d[1]) && near(l, d[2]), "{name}: {w} x {l}");
+                }
+                "disk" | "shaft" => {
+                    assert_eq!(
+                        base.kind,
+                        shape_terra::report::BaseKind::Revolution,
+                        "{name}"
+                    );
+                    let r = base.cross_section.dimensions["radius"];
+                    assert!(near(r, dims[0]), "{name}: radius {r}");
+                    if let Some(axis) = b["axis"].as_array() {
+                        let a: Vec<f64> = axis.iter().map(|x| x.as_f64().unwrap()).collect();
+                        let c = (0..3).map(|k| a[k] * base.direction[k]).sum::<f64>().abs();
+                        assert!(
+                            c > 0.5f64.to_radians().cos(),
+                            "{name}: axis {:?}",
+                            base.direction
+                        );
+                    }
+                }
+                _ => return,
+            }
+            checked += 1;
+        });
+    }
+    assert!(checked >= 100, "{checked}");
+}

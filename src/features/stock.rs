@@ -102,7 +102,7 @@ impl Stock {
                 hi[k] = hi[k].max(d);
             }
         }
-        let face_of = patches
+        let face_of: Vec<Option<(usize, i8)>> = patches
             .patches
             .iter()
             .map(|p| {
@@ -120,7 +120,7 @@ impl Stock {
                 })
             })
             .collect();
-        let turned = turned(mesh, patches, tol);
+        let turned = turned(mesh, patches, tol, &axes, &face_of);
         Some(Stock {
             axes,
             lo,
@@ -158,6 +158,48 @@ impl Stock {
             .fold(f64::NEG_INFINITY, f64::max)
     }
 
+    /// The block's least and greatest level along each axis, as the features leave it: on each
+    /// side, the outermost faces facing that way that no feature holds (their area-weighted
+    /// fitted offsets, within the reach of the outermost), or the extreme vertex where there
+    /// are none. From faces, because a noisy mesh's extreme vertices stand three sigmas out
+    /// (20.34 for 20 mm at 0.05 mm); unclaimed ones, because a boss's cap lies on the block's
+    /// top and the block it stands on is lower.
+    fn face_levels(
+        &self,
+        patches: &Patches,
+        claimed: &[bool],
+        tol: &Tolerances,
+    ) -> ([f64; 3], [f64; 3]) {
+        let (mut lo, mut hi) = (self.lo, self.hi);
+        for k in 0..3 {
+            for (side, level) in [(1.0f64, &mut hi[k]), (-1.0, &mut lo[k])] {
+                let e = scale(self.axes[k], side);
+                let faces: Vec<(f64, f64)> = patches
+                    .patches
+                    .iter()
+                    .enumerate()
+                    .filter(|&(p, _)| !claimed[p])
+                    .filter_map(|(_, p)| match p.surface {
+                        Some(Surface::Plane { normal, offset }) if tol.parallel(normal, e) => {
+                            Some((p.area, offset))
+                        }
+                        _ => None,
+                    })
+                    .collect();
+                let Some(top) = faces.iter().map(|f| f.1).max_by(f64::total_cmp) else {
+                    continue;
+                };
+                let (mut sum, mut area) = (0.0, 0.0);
+                for &(a, off) in faces.iter().filter(|f| tol.level(f.1, top)) {
+                    sum += a * off;
+                    area += a;
+                }
+                *level = side * sum / area;
+            }
+        }
+        (lo, hi)
+    }
+
     /// The block's sides around direction `d`: each axis at more than 45 degrees from `d`,
     /// both ways, as `(unit outward normal, level)`.
     pub fn sides_around(&self, d: [f64; 3]) -> Vec<([f64; 3], f64)> {
@@ -173,7 +215,7 @@ impl Stock {
 
     /// The report's `base` (triangles are the working mesh's; the caller maps them to the
     /// input's). `claimed`: per patch, whether a feature holds it (such faces are no stock).
-    pub fn base(&self, mesh: &Mesh, patches: &Patches, claimed: &[bool]) -> Base {
+    pub fn base(&self, mesh: &Mesh, patches: &Patches, claimed: &[bool], tol: &Tolerances) -> Base {
         let mut side = Vec::new();
         let mut end = Vec::new();
         if let Some((axis, point, radius)) = self.turned {
@@ -225,12 +267,20 @@ impl Stock {
                 triangles: BaseTriangles { side, end },
             };
         }
-        // The extrusion direction: the axis whose two block faces hold the most area (a
-        // plate's top and bottom), ties to the first.
+        // The extrusion direction: the axis whose faces (those no feature holds, on the block
+        // or not: a boss's host lies below the block's top) hold the most area (a plate's top
+        // and bottom), ties to the first.
         let mut end_area = [0.0f64; 3];
-        for (p, f) in self.face_of.iter().enumerate() {
-            if let (Some((k, _)), false) = (f, claimed[p]) {
-                end_area[*k] += patches.patches[p].area;
+        for (p, patch) in patches.patches.iter().enumerate() {
+            if claimed[p] {
+                continue;
+            }
+            if let Some(Surface::Plane { normal, .. }) = patch.surface {
+                for k in 0..3 {
+                    if tol.parallel(normal, self.axes[k]) || tol.opposite(normal, self.axes[k]) {
+                        end_area[k] += patch.area;
+                    }
+                }
             }
         }
         let k = (0..3)
@@ -249,16 +299,16 @@ impl Stock {
         end.sort_unstable();
         let d = self.axes[k];
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let (lo, hi) = self.face_levels(patches, claimed, tol);
         let corners3: Vec<[f64; 3]> = [
-            (self.lo[i], self.lo[j]),
-            (self.hi[i], self.lo[j]),
-            (self.hi[i], self.hi[j]),
-            (self.lo[i], self.hi[j]),
+            (lo[i], lo[j]),
+            (hi[i], lo[j]),
+            (hi[i], hi[j]),
+            (lo[i], hi[j]),
         ]
         .iter()
         .map(|&(a, b)| {
-            [0, 1, 2]
-                .map(|c| self.axes[i][c] * a + self.axes[j][c] * b + self.axes[k][c] * self.lo[k])
+            [0, 1, 2].map(|c| self.axes[i][c] * a + self.axes[j][c] * b + self.axes[k][c] * lo[k])
         })
         .collect();
         let (u, v) = plane_basis(d);
@@ -271,7 +321,7 @@ impl Stock {
         Base {
             kind: BaseKind::Extrusion,
             direction: d,
-            height: self.hi[k] - self.lo[k],
+            height: hi[k] - lo[k],
             cross_section: CrossSection {
                 shape: prof.shape.to_string(),
                 area: prof.area,
@@ -304,24 +354,49 @@ fn extent(mesh: &Mesh, d: [f64; 3]) -> (f64, f64) {
 /// A turned part: its largest face is an outward cylinder (a shaft's or a disk's side) whose
 /// axis is normal to a planar face (an end). Returns the axis, a point on it and the part's
 /// largest distance from it.
-fn turned(mesh: &Mesh, patches: &Patches, tol: &Tolerances) -> Option<([f64; 3], [f64; 3], f64)> {
+///
+/// Also a turned part: the largest outward cylinder along one of the block's axes where the
+/// block has no planar face on either side around that axis (a flange: a disk with a hub, whose
+/// planar top is larger than its rim).
+fn turned(
+    mesh: &Mesh,
+    patches: &Patches,
+    tol: &Tolerances,
+    axes: &[[f64; 3]; 3],
+    face_of: &[Option<(usize, i8)>],
+) -> Option<([f64; 3], [f64; 3], f64)> {
     let largest = patches
         .patches
         .iter()
         .filter(|p| p.surface.is_some())
         .max_by(|a, b| a.area.total_cmp(&b.area))?;
-    let Some(Surface::Cylinder {
-        point,
-        axis,
-        outward,
-        ..
-    }) = largest.surface
-    else {
-        return None;
+    let outward_cylinder = |p: &super::patches::Patch| match p.surface {
+        Some(Surface::Cylinder {
+            point,
+            axis,
+            outward,
+            ..
+        }) if outward > 0.0 => Some((point, axis)),
+        _ => None,
     };
-    if outward < 0.0 {
-        return None;
-    }
+    let no_sides_around = |axis: [f64; 3]| {
+        (0..3).any(|k| {
+            (tol.parallel(axis, axes[k]) || tol.opposite(axis, axes[k]))
+                && face_of.iter().flatten().all(|&(j, _)| j == k)
+        })
+    };
+    let (point, axis) = match outward_cylinder(largest) {
+        Some(c) => c,
+        None => {
+            patches
+                .patches
+                .iter()
+                .filter_map(|p| outward_cylinder(p).map(|c| (p.area, c)))
+                .filter(|(_, (_, axis))| no_sides_around(*axis))
+                .max_by(|a, b| a.0.total_cmp(&b.0))?
+                .1
+        }
+    };
     let has_end = patches.patches.iter().any(|p| match p.surface {
         Some(Surface::Plane { normal, .. }) => {
             tol.parallel(normal, axis) || tol.opposite(normal, axis)
@@ -332,7 +407,7 @@ fn turned(mesh: &Mesh, patches: &Patches, tol: &Tolerances) -> Option<([f64; 3],
         return None;
     }
     let axis = canonical_sign(axis);
-    let radius = mesh
+    let farthest = mesh
         .positions
         .iter()
         .map(|&p| {
@@ -340,6 +415,24 @@ fn turned(mesh: &Mesh, patches: &Patches, tol: &Tolerances) -> Option<([f64; 3],
             norm(sub(w, scale(axis, dot(w, axis))))
         })
         .fold(0.0, f64::max);
+    // The bar's radius: the largest fitted radius among the outward cylinders about this axis
+    // within the reach of the farthest vertex (a noisy mesh's farthest vertex stands three
+    // sigmas out: 40.19 for r 40 at 0.05 mm), else that vertex's distance.
+    let radius = patches
+        .patches
+        .iter()
+        .filter_map(|p| match p.surface {
+            Some(Surface::Cylinder {
+                axis: a,
+                radius,
+                outward,
+                ..
+            }) if outward > 0.0 && (tol.parallel(a, axis) || tol.opposite(a, axis)) => Some(radius),
+            _ => None,
+        })
+        .filter(|&r| tol.level(r, farthest))
+        .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.max(r))))
+        .unwrap_or(farthest);
     Some((axis, point, radius))
 }
 
@@ -374,7 +467,7 @@ mod tests {
         for (e, want) in ext.iter().zip([10.0, 20.0, 30.0]) {
             assert!((e - want).abs() < 1e-9, "{ext:?}");
         }
-        let base = s.base(&m, &patches, &vec![false; patches.patches.len()]);
+        let base = s.base(&m, &patches, &vec![false; patches.patches.len()], &tol);
         assert_eq!(base.kind, BaseKind::Extrusion);
         // The largest faces (30 x 20) are the ends: the direction is the 10 mm axis.
         assert!((base.height - 10.0).abs() < 1e-9);
