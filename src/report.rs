@@ -371,6 +371,57 @@ pub struct Feature {
     pub triangles: Option<TrianglesByRole>,
 }
 
+impl Feature {
+    /// A feature of `kind` along unit `direction`, `height` high or deep, based at
+    /// `base_point` (also its centroid until its vertices are known), with its profile;
+    /// blind, id 0, no vertices, confidence 1 and none of the optional fields. The finders and
+    /// tests fill in the rest.
+    pub fn new(
+        kind: FeatureKind,
+        direction: [f64; 3],
+        height: f64,
+        base_point: [f64; 3],
+        cross_section: CrossSection,
+    ) -> Feature {
+        Feature {
+            id: 0,
+            kind,
+            through: false,
+            direction,
+            height,
+            centroid: base_point,
+            base_point,
+            cross_section,
+            vertices: Vec::new(),
+            confidence: 1.0,
+            host: None,
+            draft_deg: None,
+            blends: None,
+            parent: None,
+            class: None,
+            open_ends: None,
+            hole: None,
+            blend: None,
+            triangles: None,
+        }
+    }
+}
+
+impl CrossSection {
+    /// A profile of `shape` with `area` and its measures by name, without an outline.
+    pub fn of(shape: &str, area: f64, dimensions: &[(&str, f64)]) -> CrossSection {
+        CrossSection {
+            shape: shape.into(),
+            area,
+            dimensions: dimensions
+                .iter()
+                .map(|(k, v)| (k.to_string(), *v))
+                .collect(),
+            outline: Vec::new(),
+        }
+    }
+}
+
 /// The surface a feature stands on or is cut into.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Host {

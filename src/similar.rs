@@ -312,38 +312,12 @@ pub fn hungarian(cost: &[Vec<f64>]) -> Vec<usize> {
 mod tests {
     use super::*;
     use crate::report::{CrossSection, FeatureKind};
-    use std::collections::BTreeMap;
 
     fn feature(kind: FeatureKind, shape: &str, dims: &[(&str, f64)], dir: [f64; 3]) -> Feature {
-        Feature {
-            id: 0,
-            kind,
-            through: false,
-            direction: dir,
-            height: 10.0,
-            centroid: [0.0; 3],
-            base_point: [dir[0] * 20.0, dir[1] * 20.0, dir[2] * 20.0],
-            cross_section: CrossSection {
-                shape: shape.into(),
-                area: 50.0,
-                dimensions: dims
-                    .iter()
-                    .map(|(k, v)| (k.to_string(), *v))
-                    .collect::<BTreeMap<_, _>>(),
-                outline: vec![],
-            },
-            vertices: vec![],
-            confidence: 1.0,
-            host: None,
-            draft_deg: None,
-            blends: None,
-            parent: None,
-            class: None,
-            open_ends: None,
-            hole: None,
-            blend: None,
-            triangles: None,
-        }
+        let base = [dir[0] * 20.0, dir[1] * 20.0, dir[2] * 20.0];
+        let mut f = Feature::new(kind, dir, 10.0, base, CrossSection::of(shape, 50.0, dims));
+        f.centroid = [0.0; 3];
+        f
     }
 
     /// Rotation by `deg` about the unit axis `k` (Rodrigues).

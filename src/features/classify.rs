@@ -359,38 +359,18 @@ pub fn standard_size(
 mod tests {
     use super::*;
     use crate::report::CrossSection;
-    use std::collections::BTreeMap;
 
     fn pocket(shape: &str, dims: &[(&str, f64)], through: bool, vertices: Vec<u32>) -> Feature {
-        Feature {
-            id: 0,
-            kind: FeatureKind::Pocket,
-            through,
-            direction: [0.0, 0.0, 1.0],
-            height: 3.0,
-            centroid: [0.0; 3],
-            base_point: [0.0; 3],
-            cross_section: CrossSection {
-                shape: shape.into(),
-                area: 1.0,
-                dimensions: dims
-                    .iter()
-                    .map(|(k, v)| (k.to_string(), *v))
-                    .collect::<BTreeMap<_, _>>(),
-                outline: vec![],
-            },
-            vertices,
-            confidence: 1.0,
-            host: None,
-            draft_deg: None,
-            blends: None,
-            parent: None,
-            class: None,
-            open_ends: None,
-            hole: None,
-            blend: None,
-            triangles: None,
-        }
+        let mut f = Feature::new(
+            FeatureKind::Pocket,
+            [0.0, 0.0, 1.0],
+            3.0,
+            [0.0; 3],
+            CrossSection::of(shape, 1.0, dims),
+        );
+        f.through = through;
+        f.vertices = vertices;
+        f
     }
 
     /// A 10 mm cube's stock and the corners of axis-aligned feature boxes as vertices.

@@ -65,34 +65,21 @@ pub fn feature(work: &Mesh, candidate: &Candidate, to_input: &[u32]) -> Option<F
         .map(|&v| to_input[v as usize])
         .collect();
     vertices.sort_unstable();
+    let kind = if candidate.cold {
+        FeatureKind::Pocket
+    } else {
+        FeatureKind::Protrusion
+    };
+    let cross_section = CrossSection {
+        shape: prof.shape.to_string(),
+        area: prof.area,
+        dimensions: prof.dimensions,
+        outline,
+    };
     Some(Feature {
-        id: 0,
-        kind: if candidate.cold {
-            FeatureKind::Pocket
-        } else {
-            FeatureKind::Protrusion
-        },
-        through: false,
-        direction: axis,
-        height: hi - lo,
         centroid: c,
-        base_point,
-        cross_section: CrossSection {
-            shape: prof.shape.to_string(),
-            area: prof.area,
-            dimensions: prof.dimensions,
-            outline,
-        },
         vertices,
         confidence: candidate.contrast.clamp(0.0, 1.0),
-        host: None,
-        draft_deg: None,
-        blends: None,
-        parent: None,
-        class: None,
-        open_ends: None,
-        hole: None,
-        blend: None,
-        triangles: None,
+        ..Feature::new(kind, axis, hi - lo, base_point, cross_section)
     })
 }

@@ -187,32 +187,12 @@ mod tests {
     use crate::report::{CrossSection, FeatureClass, FeatureKind};
 
     fn hole(id: usize, p: [f64; 3], r: f64) -> Feature {
-        Feature {
-            id,
-            kind: FeatureKind::Pocket,
-            through: true,
-            direction: [0.0, 0.0, 1.0],
-            height: 10.0,
-            centroid: p,
-            base_point: p,
-            cross_section: CrossSection {
-                shape: "circle".into(),
-                area: std::f64::consts::PI * r * r,
-                dimensions: [("radius".to_string(), r)].into_iter().collect(),
-                outline: vec![],
-            },
-            vertices: vec![],
-            confidence: 1.0,
-            host: None,
-            draft_deg: None,
-            blends: None,
-            parent: None,
-            class: Some(FeatureClass::Hole),
-            open_ends: None,
-            hole: None,
-            blend: None,
-            triangles: None,
-        }
+        let cs = CrossSection::of("circle", std::f64::consts::PI * r * r, &[("radius", r)]);
+        let mut f = Feature::new(FeatureKind::Pocket, [0.0, 0.0, 1.0], 10.0, p, cs);
+        f.id = id;
+        f.through = true;
+        f.class = Some(FeatureClass::Hole);
+        f
     }
 
     #[test]
