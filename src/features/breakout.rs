@@ -28,6 +28,7 @@ use super::surfaces::Surface;
 use super::tolerances::Tolerances;
 use crate::geom::{SharpAngle, add, cross, dot, norm, normalize, scale, sub};
 use crate::mesh::Mesh;
+use crate::mesh::union_find::UnionFind;
 use crate::report::{EdgeBlend, FeatureKind};
 use std::collections::BTreeMap;
 
@@ -143,21 +144,16 @@ pub fn find(
         }
     }
     // Free faces joined at concave edges are one cut.
-    let mut uf: Vec<usize> = (0..np).collect();
+    let mut cut_of = UnionFind::new(np);
     for (&(a, b), s) in &shared {
-        let (a, b) = (a as usize, b as usize);
-        if role[a] == Role::Free && role[b] == Role::Free && s.concave > 0.0 {
-            let (ra, rb) = (find_root(&mut uf, a), find_root(&mut uf, b));
-            uf[ra.max(rb)] = ra.min(rb);
+        if role[a as usize] == Role::Free && role[b as usize] == Role::Free && s.concave > 0.0 {
+            cut_of.union(a, b);
         }
     }
-    let mut groups: BTreeMap<usize, Vec<u32>> = BTreeMap::new();
-    for p in 0..np {
-        if role[p] == Role::Free {
-            groups
-                .entry(find_root(&mut uf, p))
-                .or_default()
-                .push(p as u32);
+    let mut groups: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+    for p in 0..np as u32 {
+        if role[p as usize] == Role::Free {
+            groups.entry(cut_of.find(p)).or_default().push(p);
         }
     }
     // Edge treatments: free faces with no concave edge at all. Two of them that meet (the bevel
@@ -170,20 +166,18 @@ pub fn find(
     let treatment: Vec<bool> = (0..np)
         .map(|p| role[p] == Role::Free && !concave_at(p as u32))
         .collect();
-    let mut uf2: Vec<usize> = (0..np).collect();
+    let mut treatment_of = UnionFind::new(np);
     for &(a, b) in shared.keys() {
-        let (a, b) = (a as usize, b as usize);
-        if treatment[a] && treatment[b] {
-            let (ra, rb) = (find_root(&mut uf2, a), find_root(&mut uf2, b));
-            uf2[ra.max(rb)] = ra.min(rb);
+        if treatment[a as usize] && treatment[b as usize] {
+            treatment_of.union(a, b);
         }
     }
     let mut out = Vec::new();
-    let mut treatments: BTreeMap<usize, Vec<u32>> = BTreeMap::new();
+    let mut treatments: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
     for faces in groups.into_values() {
         if faces.len() == 1 && treatment[faces[0] as usize] {
             treatments
-                .entry(find_root(&mut uf2, faces[0] as usize))
+                .entry(treatment_of.find(faces[0]))
                 .or_default()
                 .push(faces[0]);
             continue;
@@ -205,14 +199,6 @@ pub fn find(
         }
     }
     out
-}
-
-fn find_root(uf: &mut [usize], mut a: usize) -> usize {
-    while uf[a] != a {
-        uf[a] = uf[uf[a]];
-        a = uf[a];
-    }
-    a
 }
 
 /// For each pair of patches that share edges (smaller id first), their lengths by turn. An

@@ -145,34 +145,21 @@ impl Adjacency {
 /// numbered by their smallest vertex, so the numbering is deterministic.
 pub fn components(mesh: &Mesh) -> (Vec<u32>, usize) {
     let n = mesh.n_vertices();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let p = parent[x as usize];
-            parent[x as usize] = parent[p as usize];
-            x = p;
-        }
-        x
-    }
+    let mut sets = super::union_find::UnionFind::new(n);
     let mut used = vec![false; n];
     for t in &mesh.triangles {
         for &v in t {
             used[v as usize] = true;
         }
         for k in 1..3 {
-            let a = find(&mut parent, t[0]);
-            let b = find(&mut parent, t[k]);
-            if a != b {
-                let (lo, hi) = (a.min(b), a.max(b));
-                parent[hi as usize] = lo;
-            }
+            sets.union(t[0], t[k]);
         }
     }
     let mut id = vec![u32::MAX; n];
     let mut root_id: HashMap<u32, u32> = HashMap::new();
     for v in 0..n {
         if used[v] {
-            let r = find(&mut parent, v as u32);
+            let r = sets.find(v as u32);
             let next = root_id.len() as u32;
             id[v] = *root_id.entry(r).or_insert(next);
         }

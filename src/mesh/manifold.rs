@@ -51,28 +51,7 @@ impl Split {
 }
 
 /// Union-find over the 3 F corners of a mesh (corner `3 f + k` is corner `k` of triangle `f`).
-struct Corners(Vec<u32>);
-
-impl Corners {
-    fn new(n: usize) -> Self {
-        Self((0..n as u32).collect())
-    }
-    fn find(&mut self, mut x: u32) -> u32 {
-        while self.0[x as usize] != x {
-            let p = self.0[x as usize];
-            self.0[x as usize] = self.0[p as usize];
-            x = p;
-        }
-        x
-    }
-    fn union(&mut self, a: u32, b: u32) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra != rb {
-            let (lo, hi) = (ra.min(rb), ra.max(rb));
-            self.0[hi as usize] = lo;
-        }
-    }
-}
+type Corners = crate::mesh::union_find::UnionFind;
 
 /// The corner of triangle `h / 3` at vertex `v`.
 fn corner_at(mesh: &Mesh, h: u32, v: u32) -> u32 {

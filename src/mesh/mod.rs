@@ -10,6 +10,7 @@ pub mod manifold;
 pub mod primitives;
 pub mod remesh;
 pub mod reorder;
+pub mod union_find;
 pub mod validate;
 pub mod weld;
 
