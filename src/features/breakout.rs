@@ -70,8 +70,9 @@ enum Role {
 struct Shared {
     concave: f64,
     convex: f64,
-    /// Edges no sharper than the smooth angle: not a machined edge, but where the flat-part
-    /// splitter cut a smooth surface into faces, or where a fillet runs into its faces.
+    /// Edges that turn by less than a machined edge does (the `sharp` angle of [`find`]):
+    /// where the flat-part splitter cut a smooth surface into faces, or where a fillet runs
+    /// into its faces.
     smooth: f64,
 }
 
@@ -127,6 +128,7 @@ pub fn find(
         }
     }
     let shared = shared_edges(mesh, patches, sharp);
+    let adjacent = adjacency(np, &shared);
     // A planar face that runs smoothly into another (more than a tenth of its border) is a
     // piece of a smooth surface the flat-part splitter cut up (a freeform top): the heat
     // stages' business, not a cut's. Fillets run smoothly into their faces by design.
@@ -135,7 +137,7 @@ pub fn find(
             continue;
         }
         let (mut smooth, mut all) = (0.0, 0.0);
-        for (_, e) in neighbours(&shared, p as u32) {
+        for (_, e) in neighbours(&adjacent, p as u32) {
             smooth += e.smooth;
             all += e.smooth + e.concave + e.convex;
         }
@@ -158,11 +160,7 @@ pub fn find(
     }
     // Edge treatments: free faces with no concave edge at all. Two of them that meet (the bevel
     // of a block's corner, where the chamfers of its three edges meet) are one.
-    let concave_at = |p: u32| {
-        shared
-            .iter()
-            .any(|(&(a, b), s)| (a == p || b == p) && s.concave > 0.0)
-    };
+    let concave_at = |p: u32| neighbours(&adjacent, p).any(|(_, s)| s.concave > 0.0);
     let treatment: Vec<bool> = (0..np)
         .map(|p| role[p] == Role::Free && !concave_at(p as u32))
         .collect();
@@ -187,14 +185,14 @@ pub fn find(
             patches,
             stock,
             tol,
-            shared: &shared,
+            adjacent: &adjacent,
             role: &role,
             max_area,
         };
         out.extend(cuts(&ctx, faces));
     }
     for faces in treatments.into_values() {
-        if let Some(f) = edge_treatment(mesh, patches, tol, &faces, &shared, &role) {
+        if let Some(f) = edge_treatment(mesh, patches, tol, &faces, &adjacent, &role) {
             out.push(f);
         }
     }
@@ -235,20 +233,23 @@ fn shared_edges(mesh: &Mesh, patches: &Patches, sharp: SharpAngle) -> BTreeMap<(
     out
 }
 
+/// For each patch, the patches it shares edges with (ascending) and the shared lengths: the
+/// pairs of [`shared_edges`] listed from both ends, built once for the neighbour walks.
+fn adjacency(np: usize, shared: &BTreeMap<(u32, u32), Shared>) -> Vec<Vec<(u32, Shared)>> {
+    let mut out = vec![Vec::new(); np];
+    for (&(a, b), &s) in shared {
+        out[a as usize].push((b, s));
+        out[b as usize].push((a, s));
+    }
+    for list in out.iter_mut() {
+        list.sort_by_key(|&(q, _)| q);
+    }
+    out
+}
+
 /// The patches sharing edges with `p`, with the shared lengths.
-fn neighbours(shared: &BTreeMap<(u32, u32), Shared>, p: u32) -> Vec<(u32, Shared)> {
-    shared
-        .iter()
-        .filter_map(|(&(a, b), &s)| {
-            if a == p {
-                Some((b, s))
-            } else if b == p {
-                Some((a, s))
-            } else {
-                None
-            }
-        })
-        .collect()
+fn neighbours(adjacent: &[Vec<(u32, Shared)>], p: u32) -> impl Iterator<Item = (u32, Shared)> + '_ {
+    adjacent[p as usize].iter().copied()
 }
 
 /// The unit normal of a planar patch.
@@ -265,7 +266,7 @@ struct Context<'a> {
     patches: &'a Patches,
     stock: &'a Stock,
     tol: &'a Tolerances,
-    shared: &'a BTreeMap<(u32, u32), Shared>,
+    adjacent: &'a [Vec<(u32, Shared)>],
     role: &'a [Role],
     max_area: f64,
 }
@@ -283,7 +284,7 @@ fn cuts(ctx: &Context, faces: Vec<u32>) -> Vec<RimFeature> {
         ctx.stock,
         ctx.tol,
         &faces,
-        ctx.shared,
+        ctx.adjacent,
         ctx.role,
         ctx.max_area,
     ) {
@@ -294,12 +295,7 @@ fn cuts(ctx: &Context, faces: Vec<u32>) -> Vec<RimFeature> {
     }
     let normal = |p: u32| plane_normal(ctx.patches, p);
     let area = |p: u32| ctx.patches.patches[p as usize].area;
-    let mut candidates: Vec<[f64; 3]> = Vec::new();
-    for k in 0..3 {
-        candidates.push(ctx.stock.axes[k]);
-        candidates.push(scale(ctx.stock.axes[k], -1.0));
-    }
-    candidates.extend(faces.iter().filter_map(|&p| normal(p)));
+    let candidates = approaches(ctx.stock, faces.iter().filter_map(|&p| normal(p)));
     // The faces seen along d and joined (at concave edges, among themselves) to the face it
     // sees best, with the area it sees of them.
     let seen_part = |d: [f64; 3]| -> Option<(Vec<u32>, f64)> {
@@ -316,7 +312,7 @@ fn cuts(ctx: &Context, faces: Vec<u32>) -> Vec<RimFeature> {
         let mut k = 0;
         while k < part.len() {
             let p = part[k];
-            for (q, e) in neighbours(ctx.shared, p) {
+            for (q, e) in neighbours(ctx.adjacent, p) {
                 if e.concave > 0.0 && faces.contains(&q) && !part.contains(&q) && sees(q) {
                     part.push(q);
                 }
@@ -350,7 +346,7 @@ fn cuts(ctx: &Context, faces: Vec<u32>) -> Vec<RimFeature> {
         let mut k = 0;
         while k < piece.len() {
             let p = piece[k];
-            for (q, e) in neighbours(ctx.shared, p) {
+            for (q, e) in neighbours(ctx.adjacent, p) {
                 if e.concave > 0.0 && left.contains(&q) && !piece.contains(&q) {
                     piece.push(q);
                 }
@@ -364,6 +360,18 @@ fn cuts(ctx: &Context, faces: Vec<u32>) -> Vec<RimFeature> {
     out
 }
 
+/// The directions a tool may come from to make a cut: the block's six axis directions first
+/// (they keep ties), then the cut's own face normals.
+fn approaches(stock: &Stock, normals: impl Iterator<Item = [f64; 3]>) -> Vec<[f64; 3]> {
+    let mut out: Vec<[f64; 3]> = Vec::new();
+    for k in 0..3 {
+        out.push(stock.axes[k]);
+        out.push(scale(stock.axes[k], -1.0));
+    }
+    out.extend(normals);
+    out
+}
+
 /// A cut made of the free `faces` (joined at concave edges), measured along the tool's
 /// approach; `None` when no direction sees all of it, or it is too large or too shallow.
 #[allow(clippy::too_many_arguments)]
@@ -373,7 +381,7 @@ fn cut(
     stock: &Stock,
     tol: &Tolerances,
     faces: &[u32],
-    shared: &BTreeMap<(u32, u32), Shared>,
+    adjacent: &[Vec<(u32, Shared)>],
     role: &[Role],
     max_area: f64,
 ) -> Option<RimFeature> {
@@ -388,12 +396,7 @@ fn cut(
     // Candidate approaches: the block's six axis directions, then the faces' own normals; the
     // one that sees the most area, every face looking along it, that a tool can come from (the
     // cut reaches the block's surface along it).
-    let mut candidates: Vec<[f64; 3]> = Vec::new();
-    for k in 0..3 {
-        candidates.push(stock.axes[k]);
-        candidates.push(scale(stock.axes[k], -1.0));
-    }
-    candidates.extend(normals.iter().map(|n| n.0));
+    let candidates = approaches(stock, normals.iter().map(|n| n.0));
     let mut triangles: Vec<u32> = faces
         .iter()
         .flat_map(|&p| patches.patches[p as usize].triangles.iter().copied())
@@ -462,7 +465,7 @@ fn cut(
     // failing that the neighbour it shares the most edge with.
     let mut host: Option<(u32, f64)> = None;
     for &p in faces {
-        for (q, s) in neighbours(shared, p) {
+        for (q, s) in neighbours(adjacent, p) {
             if role[q as usize] != Role::Stock {
                 continue;
             }
@@ -478,7 +481,7 @@ fn cut(
     // cut leaves the block), as a rim's agreement.
     let (mut convex, mut all) = (0.0, 0.0);
     for &p in faces {
-        for (q, s) in neighbours(shared, p) {
+        for (q, s) in neighbours(adjacent, p) {
             if !faces.contains(&q) {
                 convex += s.convex;
                 all += s.convex + s.concave;
@@ -516,7 +519,7 @@ fn edge_treatment(
     patches: &Patches,
     tol: &Tolerances,
     faces: &[u32],
-    shared: &BTreeMap<(u32, u32), Shared>,
+    adjacent: &[Vec<(u32, Shared)>],
     role: &[Role],
 ) -> Option<RimFeature> {
     let mut triangles: Vec<u32> = faces
@@ -532,8 +535,7 @@ fn edge_treatment(
             .total_cmp(&patches.patches[b as usize].area)
     })?;
     let surface = patches.patches[main as usize].surface?;
-    let mut joined: Vec<(u32, f64)> = neighbours(shared, main)
-        .into_iter()
+    let mut joined: Vec<(u32, f64)> = neighbours(adjacent, main)
         .filter(|(q, _)| !faces.contains(q) && role[*q as usize] != Role::Free)
         .filter_map(|(q, s)| plane_normal(patches, q).map(|_| (q, s.convex)))
         .collect();

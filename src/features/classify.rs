@@ -70,7 +70,9 @@ pub fn roles(
 }
 
 /// Where a pocket breaks out through the stock: for each stock side around its direction,
-/// whether the feature reaches it, and the feature's extent along that side's axis.
+/// whether the feature reaches it, and the feature's extent along that side's axis (none: a
+/// through pocket, or a part without a stock).
+#[derive(Default)]
 struct Openings {
     /// `(axis index among the sides' axes, +1/-1, open)`.
     sides: Vec<(usize, i8, bool)>,
@@ -185,22 +187,10 @@ pub fn classify(
             // A pocket that opens on two opposite faces of its host (through its thickness)
             // is a hole or a passage wherever else it breaks out: MFCAD's crossing passages
             // (one along y through one along z) reach the block's sides through each other.
-            FeatureKind::Pocket if f.through => pocket_class(
-                f,
-                &Openings {
-                    sides: Vec::new(),
-                    extent: Vec::new(),
-                },
-            ),
+            FeatureKind::Pocket if f.through => pocket_class(f, &Openings::default()),
             FeatureKind::Pocket => match stock {
                 Some(s) => pocket_class(f, &openings(positions, f, s, tol)),
-                None => pocket_class(
-                    f,
-                    &Openings {
-                        sides: Vec::new(),
-                        extent: Vec::new(),
-                    },
-                ),
+                None => pocket_class(f, &Openings::default()),
             },
         };
         f.class = Some(class);
